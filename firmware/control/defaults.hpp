@@ -1,0 +1,129 @@
+// Default controller configuration: the paper's domains, output singletons and base gains
+// (§4.1), and the reconstructed rule bases (Tables 1 and 2; reasoning in docs/fuzzy-rule-bases.md).
+// This is the one place these defaults are written: the CAN parameter table reads its defaults
+// from these objects.
+#pragma once
+
+#include "firmware/control/fuzzy_pid.hpp"
+#include "firmware/control/speed_gain.hpp"
+
+namespace bf::control {
+
+using namespace fx::literals;
+
+namespace tables {
+// Rows: e term NB..PB; columns: ec term NB..PB. e = F_ref - F, ec = e[k] - e[k-1].
+// Every table is even: T[i][j] == T[6-i][6-j] (the paper's principles depend on |e|, |ec| and on
+// whether the error is growing or shrinking, never on which side of the reference it is).
+
+// Table 1 (FC1) dKp: large |e| -> large Kp (slightly less when the error already shrinks fast);
+// medium |e| -> smaller Kp to prevent overshoot, smallest when |ec| is large; small |e| -> small Kp.
+inline constexpr RuleTable kDkp{{
+    {PB, PB, PB, PB, PB, PM, PM},  // e NB
+    {ZO, PS, PS, PS, PS, ZO, NS},  // e NM
+    {ZO, ZO, ZO, ZO, ZO, NS, NS},  // e NS
+    {NS, ZO, ZO, ZO, ZO, ZO, NS},  // e ZO
+    {NS, NS, ZO, ZO, ZO, ZO, ZO},  // e PS
+    {NS, ZO, PS, PS, PS, PS, ZO},  // e PM
+    {PM, PM, PB, PB, PB, PB, PB},  // e PB
+}};
+// Table 1 dKi: large |e| -> Ki = 0 (NB cancels Ki0: no integral saturation); medium |e| -> smaller
+// Ki, smaller still when |ec| is large; small |e| -> Ki near Ki0 to remove the steady-state error.
+inline constexpr RuleTable kDki{{
+    {NB, NB, NB, NB, NB, NB, NB},
+    {NB, NB, NM, NS, NS, NM, NM},
+    {NM, NM, NS, ZO, ZO, NS, NS},
+    {NS, ZO, ZO, ZO, ZO, ZO, NS},
+    {NS, NS, ZO, ZO, NS, NM, NM},
+    {NM, NM, NS, NS, NM, NB, NB},
+    {NB, NB, NB, NB, NB, NB, NB},
+}};
+// Table 1 dKd: large |e| -> larger Kd to prevent overshoot; medium |e| -> medium Kd; small |e| ->
+// medium Kd when |ec| is small, smaller Kd when |ec| is large.
+inline constexpr RuleTable kDkd{{
+    {PM, PB, PB, PB, PB, PB, PM},
+    {PS, PS, PM, PM, PM, PS, PS},
+    {NS, ZO, PS, PS, PS, ZO, NS},
+    {NS, ZO, PS, PS, PS, ZO, NS},
+    {NS, ZO, PS, PS, PS, ZO, NS},
+    {PS, PS, PM, PM, PM, PS, PS},
+    {PM, PB, PB, PB, PB, PB, PM},
+}};
+// Table 2 (FC2) lambda_p: output terms NB..PB are 2.2..1.0 (the paper's order). Far beyond FC1's
+// domain and not yet converging -> the largest boost; converging fast -> a smaller one (brake).
+inline constexpr RuleTable kLambdaP{{
+    {NB, NB, NB, NM, NS, ZO, PS},
+    {NB, NB, NM, NS, ZO, PS, PM},
+    {NM, NM, NS, ZO, PS, PM, PB},
+    {PB, PB, PB, PB, PB, PB, PB},
+    {PB, PM, PS, ZO, NS, NM, NM},
+    {PM, PS, ZO, NS, NM, NB, NB},
+    {PS, ZO, NS, NM, NB, NB, NB},
+}};
+// Table 2 lambda_d: output terms NB..PB are 2.0..1.0. Converging fast from far away -> the largest
+// Kd boost (damps the approach so the boosted Kp does not overshoot); diverging -> little.
+inline constexpr RuleTable kLambdaD{{
+    {PM, PS, ZO, NS, NM, NB, NB},
+    {PB, PM, PS, ZO, NS, NM, NB},
+    {PB, PB, PM, PS, ZO, NS, NM},
+    {PB, PB, PB, PB, PB, PB, PB},
+    {NM, NS, ZO, PS, PM, PB, PB},
+    {NB, NM, NS, ZO, PS, PM, PB},
+    {NB, NB, NM, NS, ZO, PS, PM},
+}};
+}  // namespace tables
+
+constexpr FuzzyAxis make_axis(const std::array<q16, kTerms>& p) {
+  FuzzyAxis a{};
+  (void)a.set_points(p);
+  return a;
+}
+
+constexpr FuzzyPidConfig default_fuzzy_pid_config() {
+  FuzzyPidConfig c{};
+  c.base = {0.1_q16, 0.24_q16, 0.05_q16};
+  c.mode = TuningMode::Dual;
+  c.tc_us = 4000;
+  c.fc1_e = make_axis({-6_q16, -4_q16, -2_q16, 0_q16, 2_q16, 4_q16, 6_q16});
+  c.fc1_ec = make_axis({-9_q16, -6_q16, -3_q16, 0_q16, 3_q16, 6_q16, 9_q16});
+  c.dkp = {{-0.4_q16, -0.27_q16, -0.13_q16, 0_q16, 0.13_q16, 0.27_q16, 0.4_q16}, tables::kDkp};
+  c.dki = {{-0.24_q16, -0.16_q16, -0.08_q16, 0_q16, 0.08_q16, 0.16_q16, 0.24_q16}, tables::kDki};
+  c.dkd = {{-0.3_q16, -0.2_q16, -0.1_q16, 0_q16, 0.1_q16, 0.2_q16, 0.3_q16}, tables::kDkd};
+  c.fc2_e = make_axis({-18_q16, -12_q16, -6_q16, 0_q16, 6_q16, 12_q16, 18_q16});
+  c.fc2_ec = make_axis({-21_q16, -15_q16, -9_q16, 0_q16, 9_q16, 15_q16, 21_q16});
+  c.lambda_p = {{2.2_q16, 2.0_q16, 1.8_q16, 1.6_q16, 1.4_q16, 1.2_q16, 1.0_q16}, tables::kLambdaP};
+  c.lambda_d = {{2.0_q16, 1.8_q16, 1.6_q16, 1.5_q16, 1.4_q16, 1.2_q16, 1.0_q16}, tables::kLambdaD};
+  c.delta_on = 6_q16;
+  c.delta_off = 5_q16;
+  // FC1 alone spans the paper's ranges (-0.3..0.5, 0..0.48, -0.15..0.25); FC2 may raise Kp, Kd up
+  // to these ceilings (what lambda_max * dK_max gives), still checked against eq. 21.
+  c.gain_min = {-0.3_q16, 0_q16, -0.15_q16};
+  c.gain_max = {0.98_q16, 0.48_q16, 0.65_q16};
+  c.i_limit = 0.05_q16;
+  return c;
+}
+
+// A traditional fixed-gain PID with the given gains and otherwise the defaults.
+constexpr FuzzyPidConfig fixed_gain_config(q16 kp, q16 ki, q16 kd) {
+  FuzzyPidConfig c = default_fuzzy_pid_config();
+  c.mode = TuningMode::FixedGain;
+  c.base = {kp, ki, kd};
+  c.gain_min = {fx::min_of(kp, q16::zero()), q16::zero(), fx::min_of(kd, q16::zero())};
+  c.gain_max = {fx::max_of(kp, q16::zero()), fx::max_of(ki, q16::zero()), fx::max_of(kd, q16::zero())};
+  return c;
+}
+
+}  // namespace bf::control
+
+namespace bf::control {
+// Speed gain loop defaults: 25 mm/s nominal correction speed, up to 3x for large deviations.
+constexpr SpeedGainConfig default_speed_gain_config() {
+  SpeedGainConfig c{};
+  c.enabled = true;
+  c.v_base_mm_s = 25_q16;
+  c.tc_us = 4000;
+  c.abs_e = make_axis({0_q16, 1_q16, 2_q16, 4_q16, 6_q16, 9_q16, 12_q16});
+  c.lambda_v = {1_q16, 1_q16, 1.2_q16, 1.5_q16, 2_q16, 2.5_q16, 3_q16};
+  return c;
+}
+}  // namespace bf::control

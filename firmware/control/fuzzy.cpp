@@ -1,0 +1,36 @@
+#include "firmware/control/fuzzy.hpp"
+
+namespace bf::control {
+
+Membership fuzzify(const FuzzyAxis& axis, q16 x) {
+  const auto& p = axis.points;
+  if (x <= p[0]) return {0, q30::zero()};
+  if (x >= p[kTerms - 1]) return {static_cast<std::uint8_t>(kTerms - 2), q30::from_raw(q30::one_raw)};
+  std::uint8_t i = 0;
+  while (i + 2u < kTerms && x >= p[i + 1]) ++i;
+  // w = (x - p[i]) / gap: Q16 * (Q30 / 2^kInvShift) -> Q30 needs a shift of 16 - kInvShift.
+  const std::int64_t d = std::int64_t{x.raw()} - p[i].raw();
+  std::int64_t w = fx::detail::shr_round(d * axis.inv_gap[i].raw(), 16 - FuzzyAxis::kInvShift);
+  if (w > q30::one_raw) w = q30::one_raw;
+  return {i, q30::from_raw(static_cast<std::int32_t>(w))};
+}
+
+namespace {
+// a + (b - a) * w, w in [0, 1]: the two-term weighted average with weights (1-w, w).
+q16 lerp(q16 a, q16 b, q30 w) { return a + fx::mul(b - a, w); }
+}  // namespace
+
+q16 infer(const FuzzyOutput& out, const Membership& e, const Membership& ec) {
+  const auto& r0 = out.rules[e.lo];
+  const auto& r1 = out.rules[e.lo + 1];
+  const auto& s = out.singletons;
+  const q16 lo = lerp(s[static_cast<std::size_t>(r0[ec.lo])], s[static_cast<std::size_t>(r0[ec.lo + 1])], ec.w);
+  const q16 hi = lerp(s[static_cast<std::size_t>(r1[ec.lo])], s[static_cast<std::size_t>(r1[ec.lo + 1])], ec.w);
+  return lerp(lo, hi, e.w);
+}
+
+q16 infer1(const std::array<q16, kTerms>& singletons, const Membership& x) {
+  return lerp(singletons[x.lo], singletons[x.lo + 1u], x.w);
+}
+
+}  // namespace bf::control

@@ -1,0 +1,164 @@
+// Saturating binary fixed point on int32.
+//
+// Fixed<F> holds value = raw / 2^F in an int32 (format Q(31-F).F, sign included):
+//   q16 = Fixed<16>: Q15.16, range [-32768, 32768), resolution 1.53e-5 — forces (N), gains, positions (mm).
+//   q30 = Fixed<30>: Q1.30,  range [-2, 2),         resolution 9.3e-10 — sines, cosines, rotation matrices.
+//
+// Rules every operation follows (tested at each edge in fixed_test.cpp):
+//   * saturate, never wrap: a result beyond the range becomes max() or min();
+//   * round to nearest, ties away from zero (symmetric, so a sign flip never biases a filter);
+//   * division by zero saturates toward the dividend's sign (0/0 = 0);
+//   * literals convert at compile time (consteval): `q16::lit(0.35)`, or `0.35_q16`, out-of-range
+//     literals do not compile. No float in the hot path; to_double() is for host-side display.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+namespace bf::fx {
+
+namespace detail {
+// Not constexpr: calling it from a consteval literal makes an out-of-range literal a compile error.
+inline void literal_out_of_range() {}
+constexpr std::int32_t sat32(std::int64_t v) {
+  if (v > std::numeric_limits<std::int32_t>::max()) return std::numeric_limits<std::int32_t>::max();
+  if (v < std::numeric_limits<std::int32_t>::min()) return std::numeric_limits<std::int32_t>::min();
+  return static_cast<std::int32_t>(v);
+}
+// v / 2^s rounded to nearest, ties away from zero; s in [1, 62].
+constexpr std::int64_t shr_round(std::int64_t v, int s) {
+  const std::int64_t half = std::int64_t{1} << (s - 1);
+  return v >= 0 ? (v + half) >> s : -((-v + half) >> s);
+}
+// n / d rounded to nearest, ties away from zero; d != 0, |n| < 2^62.
+constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {
+  const bool neg = (n < 0) != (d < 0);
+  const std::uint64_t un = n < 0 ? static_cast<std::uint64_t>(-n) : static_cast<std::uint64_t>(n);
+  const std::uint64_t ud = d < 0 ? static_cast<std::uint64_t>(-d) : static_cast<std::uint64_t>(d);
+  const std::uint64_t q = (un + ud / 2) / ud;
+  return neg ? -static_cast<std::int64_t>(q) : static_cast<std::int64_t>(q);
+}
+}  // namespace detail
+
+template <int F>
+class Fixed {
+  static_assert(F >= 1 && F <= 30, "fraction bits must leave a sign and at least one integer bit");
+
+ public:
+  static constexpr int frac_bits = F;
+  static constexpr std::int32_t one_raw = std::int32_t{1} << F;
+
+  constexpr Fixed() = default;
+
+  static constexpr Fixed from_raw(std::int32_t r) { return Fixed(r, RawTag{}); }
+  static constexpr Fixed max() { return from_raw(std::numeric_limits<std::int32_t>::max()); }
+  static constexpr Fixed min() { return from_raw(std::numeric_limits<std::int32_t>::min()); }
+  static constexpr Fixed zero() { return from_raw(0); }
+  static constexpr Fixed one() requires(F <= 30) { return from_raw(one_raw); }
+
+  // Integer to fixed, saturating.
+  static constexpr Fixed from_int(std::int32_t i) { return from_raw(detail::sat32(std::int64_t{i} << F)); }
+
+  // Compile-time decimal literal; rounds to nearest, refuses out-of-range values.
+  static consteval Fixed lit(long double v) {
+    const long double scaled = v * static_cast<long double>(one_raw);
+    if (scaled >= 2147483647.5L || scaled < -2147483648.5L) detail::literal_out_of_range();
+    return from_raw(static_cast<std::int32_t>(scaled >= 0 ? scaled + 0.5L : scaled - 0.5L));
+  }
+
+  // Ratio num/den (integers) rounded to nearest, saturating: how decimals from text are converted
+  // exactly (e.g. "0.35" -> ratio(35, 100)) without floating point.
+  static constexpr Fixed ratio(std::int64_t num, std::int64_t den) {
+    if (den == 0) return num > 0 ? max() : (num < 0 ? min() : zero());
+    // |num| << F must fit in 62 bits; larger ratios saturate anyway.
+    constexpr std::int64_t lim = (std::int64_t{1} << (62 - F));
+    if (num >= lim || num <= -lim) return ((num < 0) != (den < 0)) ? min() : max();
+    return from_raw(detail::sat32(detail::div_round(num * (std::int64_t{1} << F), den)));
+  }
+
+  // Host-side conversion for display and tests; never call on the hot path.
+  constexpr double to_double() const { return static_cast<double>(raw_) / static_cast<double>(one_raw); }
+  // Host-side conversion for emulators and tools, rounding to nearest and saturating.
+  static constexpr Fixed from_double(double v) {
+    const double s = v * static_cast<double>(one_raw);
+    if (!(s == s)) return zero();  // NaN
+    if (s >= 2147483647.0) return max();
+    if (s <= -2147483648.0) return min();
+    return from_raw(static_cast<std::int32_t>(s >= 0 ? s + 0.5 : s - 0.5));
+  }
+
+  constexpr std::int32_t raw() const { return raw_; }
+  // Nearest integer, ties away from zero.
+  constexpr std::int32_t round_to_int() const { return static_cast<std::int32_t>(detail::shr_round(raw_, F)); }
+
+  // Change of format with rounding and saturation.
+  template <int G>
+  constexpr Fixed<G> to() const {
+    if constexpr (G >= F) return Fixed<G>::from_raw(detail::sat32(std::int64_t{raw_} << (G - F)));
+    else return Fixed<G>::from_raw(detail::sat32(detail::shr_round(raw_, F - G)));
+  }
+
+  friend constexpr Fixed operator+(Fixed a, Fixed b) { return from_raw(detail::sat32(std::int64_t{a.raw_} + b.raw_)); }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) { return from_raw(detail::sat32(std::int64_t{a.raw_} - b.raw_)); }
+  friend constexpr Fixed operator-(Fixed a) { return from_raw(detail::sat32(-std::int64_t{a.raw_})); }
+  friend constexpr Fixed operator*(Fixed a, Fixed b) {
+    return from_raw(detail::sat32(detail::shr_round(std::int64_t{a.raw_} * b.raw_, F)));
+  }
+  friend constexpr Fixed operator/(Fixed a, Fixed b) {
+    if (b.raw_ == 0) return a.raw_ > 0 ? max() : (a.raw_ < 0 ? min() : zero());
+    return from_raw(detail::sat32(detail::div_round(std::int64_t{a.raw_} * one_raw, b.raw_)));
+  }
+  // Scaling by an integer, saturating.
+  friend constexpr Fixed operator*(Fixed a, std::int32_t k) { return from_raw(detail::sat32(std::int64_t{a.raw_} * k)); }
+
+  constexpr Fixed& operator+=(Fixed b) { return *this = *this + b; }
+  constexpr Fixed& operator-=(Fixed b) { return *this = *this - b; }
+  constexpr Fixed& operator*=(Fixed b) { return *this = *this * b; }
+
+  friend constexpr bool operator==(Fixed a, Fixed b) = default;
+  friend constexpr auto operator<=>(Fixed a, Fixed b) { return a.raw_ <=> b.raw_; }
+
+ private:
+  struct RawTag {};
+  constexpr Fixed(std::int32_t r, RawTag) : raw_(r) {}
+  std::int32_t raw_ = 0;
+};
+
+using q16 = Fixed<16>;
+using q30 = Fixed<30>;
+
+// Mixed product: a (any format) times a Q1.30 factor (sine, cosine, rotation entry), result in a's format.
+template <int F>
+constexpr Fixed<F> mul(Fixed<F> a, q30 b) {
+  return Fixed<F>::from_raw(detail::sat32(detail::shr_round(std::int64_t{a.raw()} * b.raw(), 30)));
+}
+
+template <int F>
+constexpr Fixed<F> abs(Fixed<F> a) { return a.raw() < 0 ? -a : a; }
+template <int F>
+constexpr Fixed<F> clamp(Fixed<F> v, Fixed<F> lo, Fixed<F> hi) { return v < lo ? lo : (hi < v ? hi : v); }
+template <int F>
+constexpr Fixed<F> min_of(Fixed<F> a, Fixed<F> b) { return b < a ? b : a; }
+template <int F>
+constexpr Fixed<F> max_of(Fixed<F> a, Fixed<F> b) { return a < b ? b : a; }
+
+// Multiply-accumulate in 64 bits with one rounding at the end: sum_i a_i*b_i, a in Q.F, b in Q.G,
+// result in Q.F. For dot products (matrix rows, filters) where per-term rounding would add error.
+// The caller keeps the number of terms small enough for int64 (|sum| < 2^63): 2^31 * 2^31 * 4 terms max.
+template <int F, int G = F>
+class Accumulator {
+ public:
+  constexpr void add(Fixed<F> a, Fixed<G> b) { acc_ += std::int64_t{a.raw()} * b.raw(); }
+  constexpr Fixed<F> result() const { return Fixed<F>::from_raw(detail::sat32(detail::shr_round(acc_, G))); }
+
+ private:
+  std::int64_t acc_ = 0;
+};
+
+namespace literals {
+consteval q16 operator""_q16(long double v) { return q16::lit(v); }
+consteval q16 operator""_q16(unsigned long long v) { return q16::lit(static_cast<long double>(v)); }
+consteval q30 operator""_q30(long double v) { return q30::lit(v); }
+}  // namespace literals
+
+}  // namespace bf::fx

@@ -1,0 +1,22 @@
+# hal/*.hpp: the contracts (header-only, portable). Implementations:
+#   hal/virtual  in-process, deterministic time (host; portable C++, no OS calls)
+#   hal/linux    SocketCAN, UDP, CLOCK_MONOTONIC, file store (host / Linux-RT board)
+#   hal/stm32h7  FDCAN, Ethernet, flash, IWDG (built by boards/nucleo-h743zi)
+add_library(bf_hal INTERFACE)
+target_include_directories(bf_hal INTERFACE ${PROJECT_SOURCE_DIR})
+
+if(BF_HOST)
+  file(GLOB BF_HAL_VIRTUAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/virtual/*.cpp)
+  list(FILTER BF_HAL_VIRTUAL_SOURCES EXCLUDE REGEX "_test\\.cpp$")
+  add_library(bf_hal_virtual STATIC ${BF_HAL_VIRTUAL_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/virtual/virtual_can.hpp)
+  target_link_libraries(bf_hal_virtual PUBLIC bf_hal)
+  bf_firmware_flags(bf_hal_virtual)
+
+  file(GLOB BF_HAL_LINUX_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/linux/*.cpp)
+  list(FILTER BF_HAL_LINUX_SOURCES EXCLUDE REGEX "_test\\.cpp$")
+  if(BF_HAL_LINUX_SOURCES)
+    add_library(bf_hal_linux STATIC ${BF_HAL_LINUX_SOURCES})
+    target_link_libraries(bf_hal_linux PUBLIC bf_hal)
+    bf_host_flags(bf_hal_linux)
+  endif()
+endif()

@@ -1,0 +1,60 @@
+// `beltforce step`: the Fig. 8 step-response comparison (table on stdout, CSV + PNG via gnuplot).
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "host-tools/beltforce/command.hpp"
+#include "host-tools/lib/experiments/step_response.hpp"
+
+namespace {
+
+int run_step_cmd(const bf::cli::Args& args) {
+  bf::experiments::StepSetup setup;
+  std::string out_dir;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw std::invalid_argument("missing value after " + a);
+      return args[++i];
+    };
+    if (a == "--help") {
+      std::printf(
+          "usage: beltforce step [--fref N] [--cycle-ms 4|12] [--stiffness N/mm] [--td-ms T] [--duration S] [--out DIR]\n"
+          "Step response of PID A, PID B, FC1 fuzzy PID and dual fuzzy PID on the paper's section 4.2 loop.\n"
+          "Prints overshoot, rise and settling times; with --out writes step.csv and step.png there.\n");
+      return 0;
+    } else if (a == "--fref") setup.f_ref = std::stod(next());
+    else if (a == "--cycle-ms") { setup.plant.cycle_s = std::stod(next()) / 1000.0; setup.plant.t_s = setup.plant.cycle_s; }
+    else if (a == "--stiffness") setup.plant.stiffness = std::stod(next());
+    else if (a == "--td-ms") setup.plant.t_d = std::stod(next()) / 1000.0;
+    else if (a == "--duration") setup.duration_s = std::stod(next());
+    else if (a == "--out") out_dir = next();
+    else throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
+  }
+  auto ctrls = bf::experiments::fig8_controllers();
+  std::vector<bf::experiments::StepTrace> traces;
+  std::printf("| controller | overshoot %% | rise s | settling (2%%) s | IAE N*s | oscillations |\n|---|---|---|---|---|---|\n");
+  for (auto& c : ctrls) {
+    c.config.tc_us = static_cast<std::uint32_t>(setup.plant.cycle_s * 1e6 + 0.5);
+    traces.push_back(bf::experiments::run_step(c.config, setup));
+    const auto m = bf::experiments::measure(traces.back(), setup);
+    std::printf("| %s | %.1f | %.3f | %.3f | %.3f | %d |\n", c.name.c_str(), m.overshoot_pct, m.rise_s, m.settling_s, m.iae,
+                m.oscillations);
+  }
+  if (!out_dir.empty()) {
+    std::ofstream csv(out_dir + "/step.csv");
+    csv << "t";
+    for (std::size_t j = 0; j < ctrls.size(); ++j) csv << ",F" << j;
+    csv << "\n";
+    for (std::size_t i = 0; i < traces[0].t.size(); ++i) {
+      csv << traces[0].t[i];
+      for (auto& tr : traces) csv << "," << tr.force[i];
+      csv << "\n";
+    }
+  }
+  return 0;
+}
+
+const bf::cli::Registration reg{"step", "Fig. 8 step-response comparison of the force controllers", &run_step_cmd};
+
+}  // namespace
