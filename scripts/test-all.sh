@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Runs every test beltforce has, the way CI does, on a fresh Debian 12 machine:
+#   set-up, host build + unit tests, the same tests under ASan/UBSan, the Cortex-M7 build,
+#   the SocketCAN suites inside the vcan VM (standard and PREEMPT_RT kernels), the on-target
+#   suites under qemu-system-arm, and the generated-files drift check.
+# Each step is reported; the last line counts steps passed and failed.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${JOBS:-$(nproc)}
+passed=0; failed=0; failed_names=()
+
+step() {  # step NAME CMD...
+  local name=$1; shift
+  echo "=== $name"
+  local t0=$SECONDS
+  if "$@"; then
+    passed=$((passed + 1)); echo "=== $name: ok ($((SECONDS - t0)) s)"
+  else
+    failed=$((failed + 1)); failed_names+=("$name"); echo "=== $name: FAILED ($((SECONDS - t0)) s)"
+  fi
+}
+preset() {  # configure, build and (unless no tests) test one preset
+  cmake --preset "$1" >/dev/null && cmake --build --preset "$1" -j "$JOBS" && { [ "${2:-}" = build-only ] || ctest --preset "$1"; }
+}
+
+bash scripts/setup.sh || { echo "setup failed"; echo "steps: 0 passed, 1 failed"; exit 1; }
+step "host build + tests" preset host
+step "sanitize build + tests (ASan, UBSan)" preset sanitize
+step "cortex-m7 build (portable core, -Werror)" preset cortex-m7 build-only
+[ -x scripts/check-generated.sh ] && step "generated docs/EDS match the parameter table" scripts/check-generated.sh
+[ -x tests/vm/run-vcan-suites.sh ] && step "vcan suites in VM (Debian kernel)" tests/vm/run-vcan-suites.sh amd64
+[ -x tests/vm/run-vcan-suites.sh ] && step "vcan suites in VM (PREEMPT_RT kernel)" tests/vm/run-vcan-suites.sh rt-amd64
+[ -x boards/qemu-mps2-an500/run-target-tests.sh ] && step "on-target tests (Cortex-M7, qemu mps2-an500)" boards/qemu-mps2-an500/run-target-tests.sh
+[ -x boards/nucleo-h743zi/build-image.sh ] && step "nucleo-h743zi image + size report" boards/nucleo-h743zi/build-image.sh
+
+[ $failed -eq 0 ] || echo "failed steps: ${failed_names[*]}"
+echo "steps: $passed passed, $failed failed"
+[ $failed -eq 0 ]
