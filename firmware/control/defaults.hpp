@@ -116,11 +116,12 @@ constexpr FuzzyPidConfig fixed_gain_config(q16 kp, q16 ki, q16 kd) {
 }  // namespace bf::control
 
 namespace bf::control {
-// Speed gain loop defaults: 25 mm/s nominal correction speed, up to 3x for large deviations.
+// Speed gain loop defaults: 100 mm/s nominal correction speed (0.4 mm per 4 ms cycle), up to 3x
+// for large deviations (docs/controller.md).
 constexpr SpeedGainConfig default_speed_gain_config() {
   SpeedGainConfig c{};
   c.enabled = true;
-  c.v_base_mm_s = 25_q16;
+  c.v_base_mm_s = 100_q16;
   c.tc_us = 4000;
   c.abs_e = make_axis({0_q16, 1_q16, 2_q16, 4_q16, 6_q16, 9_q16, 12_q16});
   c.lambda_v = {1_q16, 1_q16, 1.2_q16, 1.5_q16, 2_q16, 2.5_q16, 3_q16};

@@ -12,6 +12,7 @@
 //     literals do not compile. No float in the hot path; to_double() is for host-side display.
 #pragma once
 
+#include <compare>
 #include <cstdint>
 #include <limits>
 

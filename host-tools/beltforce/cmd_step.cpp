@@ -4,7 +4,9 @@
 #include <string>
 
 #include "host-tools/beltforce/command.hpp"
+#include "firmware/control/defaults.hpp"
 #include "host-tools/lib/experiments/step_response.hpp"
+#include "host-tools/lib/plot/gnuplot.hpp"
 
 namespace {
 
@@ -34,9 +36,11 @@ int run_step_cmd(const bf::cli::Args& args) {
   auto ctrls = bf::experiments::fig8_controllers();
   std::vector<bf::experiments::StepTrace> traces;
   std::printf("| controller | overshoot %% | rise s | settling (2%%) s | IAE N*s | oscillations |\n|---|---|---|---|---|---|\n");
+  auto speed = bf::control::default_speed_gain_config();
+  speed.tc_us = static_cast<std::uint32_t>(setup.plant.cycle_s * 1e6 + 0.5);
   for (auto& c : ctrls) {
-    c.config.tc_us = static_cast<std::uint32_t>(setup.plant.cycle_s * 1e6 + 0.5);
-    traces.push_back(bf::experiments::run_step(c.config, setup));
+    c.config.tc_us = speed.tc_us;
+    traces.push_back(bf::experiments::run_step(c.config, c.speed_gain ? &speed : nullptr, setup));
     const auto m = bf::experiments::measure(traces.back(), setup);
     std::printf("| %s | %.1f | %.3f | %.3f | %.3f | %d |\n", c.name.c_str(), m.overshoot_pct, m.rise_s, m.settling_s, m.iae,
                 m.oscillations);
@@ -51,6 +55,16 @@ int run_step_cmd(const bf::cli::Args& args) {
       for (auto& tr : traces) csv << "," << tr.force[i];
       csv << "\n";
     }
+    csv.close();
+    bf::plot::Figure fig;
+    fig.png = out_dir + "/step.png";
+    fig.title = "Step response to F_{ref} = " + std::to_string(static_cast<int>(setup.f_ref)) + " N (paper Fig. 8; plant: docs/controller.md)";
+    fig.xlabel = "time (s)";
+    fig.ylabel = "contact force (N)";
+    fig.extra = {"set xrange [0:0.6]", "set yrange [0:*]"};
+    for (std::size_t j = 0; j < 4 && j < ctrls.size(); ++j)
+      fig.series.push_back({out_dir + "/step.csv", 1, static_cast<int>(j + 2), ctrls[j].name, "lines lw 2"});
+    if (bf::plot::render(fig)) std::printf("\nwrote %s/step.csv and %s/step.png\n", out_dir.c_str(), out_dir.c_str());
   }
   return 0;
 }

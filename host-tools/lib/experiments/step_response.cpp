@@ -8,7 +8,8 @@ namespace bf::experiments {
 
 using fx::q16;
 
-StepTrace run_step(const control::FuzzyPidConfig& cfg, const StepSetup& setup) {
+StepTrace run_step(const control::FuzzyPidConfig& cfg, const control::SpeedGainConfig* speed_gain,
+                   const StepSetup& setup) {
   plant::ForceLoopPlant plant(setup.plant);
   control::FuzzyPidState st{};
   StepTrace tr;
@@ -17,7 +18,9 @@ StepTrace run_step(const control::FuzzyPidConfig& cfg, const StepSetup& setup) {
   const q16 lim = q16::from_double(setup.u_limit_mm);
   double f = plant.measured_force();
   for (int k = 0; k < n; ++k) {
-    const auto o = control::update(cfg, st, f_ref, q16::from_double(f), lim);
+    const q16 f_meas = q16::from_double(f);
+    const q16 limit = speed_gain ? control::correction_limit(*speed_gain, fx::abs(f_ref - f_meas)) : lim;
+    const auto o = control::update(cfg, st, f_ref, f_meas, limit);
     f = plant.step(o.u.to_double());
     tr.t.push_back((k + 1) * setup.plant.cycle_s);
     tr.force.push_back(f);
@@ -57,12 +60,18 @@ StepMetrics measure(const StepTrace& tr, const StepSetup& setup) {
 std::vector<NamedController> fig8_controllers() {
   using namespace fx::literals;
   std::vector<NamedController> v;
-  v.push_back({"PID A (0.35, 0.2, 0.1)", control::fixed_gain_config(0.35_q16, 0.2_q16, 0.1_q16)});
-  v.push_back({"PID B (0.1, 0.2, 0.15)", control::fixed_gain_config(0.1_q16, 0.2_q16, 0.15_q16)});
+  const auto a = control::fixed_gain_config(0.35_q16, 0.2_q16, 0.1_q16);
+  const auto b = control::fixed_gain_config(0.1_q16, 0.2_q16, 0.15_q16);
   auto fc1 = control::default_fuzzy_pid_config();
   fc1.mode = control::TuningMode::Fc1;
-  v.push_back({"fuzzy PID (FC1)", fc1});
-  v.push_back({"dual fuzzy PID", control::default_fuzzy_pid_config()});
+  const auto dual = control::default_fuzzy_pid_config();
+  v.push_back({"PID A (0.35, 0.2, 0.1)", a, false});
+  v.push_back({"PID B (0.1, 0.2, 0.15)", b, false});
+  v.push_back({"fuzzy PID (FC1) + speed gain", fc1, true});
+  v.push_back({"dual fuzzy PID + speed gain", dual, true});
+  v.push_back({"PID A + speed gain", a, true});
+  v.push_back({"PID B + speed gain", b, true});
+  v.push_back({"dual fuzzy PID, no speed gain", dual, false});
   return v;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "firmware/control/fuzzy_pid.hpp"
+#include "firmware/control/speed_gain.hpp"
 #include "host-tools/lib/plant/force_loop_plant.hpp"
 
 namespace bf::experiments {
@@ -27,18 +28,23 @@ struct StepSetup {
   double f_ref = 15.0;
   double duration_s = 1.5;
   double settle_band = 0.02;  // fraction of F_ref
-  double u_limit_mm = 100.0;  // per-cycle correction limit (generous: Fig. 8 is the linear loop)
+  double u_limit_mm = 100.0;  // per-cycle limit when the speed gain loop is off (no practical limit)
   plant::ForceLoopParams plant{};
 };
 
-StepTrace run_step(const control::FuzzyPidConfig& cfg, const StepSetup& setup);
+// speed_gain == nullptr: no speed gain loop (u limited to setup.u_limit_mm only).
+StepTrace run_step(const control::FuzzyPidConfig& cfg, const control::SpeedGainConfig* speed_gain,
+                   const StepSetup& setup);
 StepMetrics measure(const StepTrace& tr, const StepSetup& setup);
 
 struct NamedController {
   std::string name;
   control::FuzzyPidConfig config;
+  bool speed_gain = false;  // run with the speed gain loop (default SpeedGainConfig)
 };
-// PID A and B of Fig. 8, FC1-only fuzzy PID, dual fuzzy PID (defaults).
+// Fig. 8's controllers: PID A and B (traditional, no speed gain loop), the fuzzy PID (FC1) and the
+// dual fuzzy PID with the speed gain loop (the paper's strategy: three loops, Fig. 4); then, for an
+// honest comparison, A and B with the same speed gain loop and the dual fuzzy PID without it.
 std::vector<NamedController> fig8_controllers();
 
 }  // namespace bf::experiments
