@@ -71,9 +71,10 @@ class Fixed {
   // exactly (e.g. "0.35" -> ratio(35, 100)) without floating point.
   static constexpr Fixed ratio(std::int64_t num, std::int64_t den) {
     if (den == 0) return num > 0 ? max() : (num < 0 ? min() : zero());
-    // |num| << F must fit in 62 bits; larger ratios saturate anyway.
+    // |num| << F must fit in 62 bits for the one-division path; a larger numerator with a
+    // denominator as large (many decimal digits) still has a small quotient: long division.
     constexpr std::int64_t lim = (std::int64_t{1} << (62 - F));
-    if (num >= lim || num <= -lim) return ((num < 0) != (den < 0)) ? min() : max();
+    if (num >= lim || num <= -lim) return ratio_long(num, den);
     return from_raw(detail::sat32(detail::div_round(num * (std::int64_t{1} << F), den)));
   }
 
@@ -123,6 +124,25 @@ class Fixed {
   struct RawTag {};
   constexpr Fixed(std::int32_t r, RawTag) : raw_(r) {}
   std::int32_t raw_ = 0;
+
+  // num/den for any int64 operands: integer part, then F+1 fraction bits by shift-and-subtract;
+  // the last bit rounds half away from zero (on the magnitude).
+  static constexpr Fixed ratio_long(std::int64_t num, std::int64_t den) {
+    const bool neg = (num < 0) != (den < 0);
+    const std::uint64_t un = num < 0 ? 0 - static_cast<std::uint64_t>(num) : static_cast<std::uint64_t>(num);
+    const std::uint64_t ud = den < 0 ? 0 - static_cast<std::uint64_t>(den) : static_cast<std::uint64_t>(den);
+    const std::uint64_t ip = un / ud;
+    if (ip >= (std::uint64_t{1} << (31 - F))) return neg ? min() : max();
+    std::uint64_t rem = un % ud, q = ip;
+    for (int i = 0; i <= F; ++i) {  // rem < ud <= 2^63, so 2*rem fits
+      const bool bit = rem >= ud - rem;
+      rem = bit ? rem - (ud - rem) : 2 * rem;
+      q = 2 * q + (bit ? 1u : 0u);
+    }
+    q = (q + 1) >> 1;  // q now has F fraction bits, rounded
+    const std::int64_t m = static_cast<std::int64_t>(q);
+    return from_raw(detail::sat32(neg ? -m : m));
+  }
 };
 
 using q16 = Fixed<16>;
