@@ -10,11 +10,17 @@ IoResult VirtualCanPort::send(const CanFrame& f) {
 }
 
 IoResult VirtualCanPort::receive(CanFrame& f) {
+  if (bus_ != nullptr) bus_->deliver_due();
   if (count_ == 0) return IoResult::WouldBlock;
   f = queue_[head_];
   head_ = (head_ + 1) % kQueue;
   --count_;
   return IoResult::Ok;
+}
+
+std::size_t VirtualCanPort::pending() const {
+  if (bus_ != nullptr) bus_->deliver_due();
+  return count_;
 }
 
 IoResult VirtualCanPort::set_filters(std::span<const CanFilter> filters) {
@@ -25,9 +31,23 @@ IoResult VirtualCanPort::set_filters(std::span<const CanFilter> filters) {
 }
 
 void VirtualCanPort::force_bus_off(bool off) {
+  if (off && status_.state != CanBusState::BusOff) ++status_.bus_off_count;
   status_.state = off ? CanBusState::BusOff : CanBusState::ErrorActive;
   status_.tx_errors = off ? 256 : 0;
-  if (off) ++status_.bus_off_count;
+  if (!off) status_.rx_errors = 0;
+}
+
+void VirtualCanPort::inject_error_counters(std::uint16_t tec, std::uint16_t rec) {
+  ++status_.error_frames;
+  status_.tx_errors = tec;
+  status_.rx_errors = rec;
+  const std::uint16_t worst = tec > rec ? tec : rec;
+  CanBusState s = CanBusState::ErrorActive;
+  if (tec >= 256) s = CanBusState::BusOff;  // only TEC drives bus-off
+  else if (worst >= 128) s = CanBusState::ErrorPassive;
+  else if (worst >= 96) s = CanBusState::ErrorWarning;
+  if (s == CanBusState::BusOff && status_.state != CanBusState::BusOff) ++status_.bus_off_count;
+  status_.state = s;
 }
 
 void VirtualCanPort::deliver(const CanFrame& f) {
@@ -56,9 +76,39 @@ void VirtualCanBus::broadcast(const VirtualCanPort* from, const CanFrame& f) {
   }
   CanFrame out = f;
   if (corrupt_every_ != 0 && sent_ % corrupt_every_ == 0 && out.dlc > 0) out.data[0] ^= 0x01;
-  if (tap_ != nullptr) tap_(tap_ctx_, out);
+  std::uint64_t wait = delay_ns_;
+  if (late_every_ != 0 && sent_ % late_every_ == 0) wait += late_extra_ns_;
+  if (clock_ == nullptr || (wait == 0 && n_flight_ == 0)) {
+    fan_out(from, out);
+    return;
+  }
+  if (n_flight_ == kMaxInFlight) {
+    ++dropped_;
+    return;
+  }
+  std::uint64_t release = clock_->now_ns() + wait;
+  if (release < last_release_ns_) release = last_release_ns_;  // keep bus order
+  last_release_ns_ = release;
+  flight_[(flight_head_ + n_flight_) % kMaxInFlight] = InFlight{release, from, out};
+  ++n_flight_;
+  deliver_due();
+}
+
+void VirtualCanBus::deliver_due() {
+  if (clock_ == nullptr) return;
+  const std::uint64_t now = clock_->now_ns();
+  while (n_flight_ != 0 && flight_[flight_head_].release_ns <= now) {
+    const InFlight due = flight_[flight_head_];
+    flight_head_ = (flight_head_ + 1) % kMaxInFlight;
+    --n_flight_;
+    fan_out(due.from, due.frame);
+  }
+}
+
+void VirtualCanBus::fan_out(const VirtualCanPort* from, const CanFrame& f) {
+  if (tap_ != nullptr) tap_(tap_ctx_, f);
   for (std::size_t i = 0; i < n_nodes_; ++i)
-    if (&nodes_[i] != from) nodes_[i].deliver(out);
+    if (&nodes_[i] != from) nodes_[i].deliver(f);
 }
 
 }  // namespace bf::hal

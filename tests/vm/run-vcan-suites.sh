@@ -1,0 +1,36 @@
+#!/bin/bash
+# usage: tests/vm/run-vcan-suites.sh [amd64|rt-amd64]        (what scripts/test-all.sh calls)
+# Runs every ctest test labelled "vcan" (real SocketCAN) plus the vcan latency benchmark, in one VM
+# for the given Debian kernel flavour. When this host already has a vcan0 (CONFIG_CAN_VCAN), the
+# same suites run directly, without a VM.
+# env: BF_BUILD_DIR (default build/host; configured with the host preset and built when needed),
+#      VCANVM_* (see vcan-run.sh).
+set -uo pipefail
+FLAVOUR=${1:-amd64}
+cd "$(dirname "$0")/../.."
+BUILD=${BF_BUILD_DIR:-build/host}
+t0=$(date +%s.%N)
+if [ ! -f "$BUILD/CMakeCache.txt" ]; then
+  cmake --preset host -B "$BUILD" >/dev/null || { echo "run-vcan-suites: configure failed" >&2; exit 1; }
+fi
+cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" || { echo "run-vcan-suites: build failed" >&2; exit 1; }
+[ -x "$BUILD/bin/vcan_tests" ] || { echo "run-vcan-suites: $BUILD/bin/vcan_tests missing" >&2; exit 1; }
+
+# the guest script: identify the kernel, run the label, then the benchmark (figure only, never gating)
+GUEST="echo \"guest: \$(uname -a)\"; ctest --test-dir $BUILD -L vcan --output-on-failure; rc=\$?;
+[ \$rc = 0 ] || exit \$rc
+[ -x $BUILD/bin/vcan_latency_bench ] && $BUILD/bin/vcan_latency_bench --frames \${BF_BENCH_FRAMES:-20000} vcan0
+exit \$rc"
+
+if ip link show vcan0 >/dev/null 2>&1; then
+  echo "run-vcan-suites: this host has vcan0, running directly (no VM)"
+  sh -c "$GUEST"; rc=$?
+else
+  tests/vm/setup.sh "$FLAVOUR" || { echo "run-vcan-suites: VM set-up failed" >&2; exit 1; }
+  t1=$(date +%s.%N)
+  VCANVM_FLAVOUR=$FLAVOUR VCANVM_TIMEOUT=${VCANVM_TIMEOUT:-600} tests/vm/vcan-run.sh -- sh -c "$GUEST"; rc=$?
+  t2=$(date +%s.%N)
+  awk -v f="$FLAVOUR" -v a="$t0" -v b="$t1" -v c="$t2" -v rc="$rc" 'BEGIN {
+    printf "run-vcan-suites: %s VM boot + tests + power-off %.1f s (set-up and build %.1f s), rc=%d\n", f, c - b, b - a, rc }'
+fi
+exit $rc
