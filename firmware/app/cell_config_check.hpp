@@ -1,0 +1,25 @@
+// Validation of a whole CellConfig before it is used. The cell never runs on an unchecked
+// configuration: a failing set is refused with a numbered fault and the previous one stays.
+#pragma once
+
+#include "firmware/app/cell_config.hpp"
+#include "firmware/faults/faults.hpp"
+
+namespace bf::app {
+
+// Fault::None when usable; otherwise the reason:
+//   InvalidParameter     structural (controller tables, speeds, limits, selection matrix, frame, cycle)
+//   UnstableGains        the gains fail eq. 21 for contact_stiffness_n_per_mm with stability_margin
+//   ReferenceOutOfRange  f_ref_n outside the working range
+Fault validate(const CellConfig& c);
+
+// Whether a reference force may be commanded (inside the working range).
+constexpr bool reference_in_range(const CellConfig& c, q16 f_ref) {
+  return !(f_ref < c.working_range_min_n) && !(c.working_range_max_n < f_ref);
+}
+
+// The single force-controlled translational axis of S (0 = X_T, 1 = Y_T, 2 = Z_T), or -1 when S
+// is not a single translational axis.
+int force_axis(const CellConfig& c);
+
+}  // namespace bf::app
