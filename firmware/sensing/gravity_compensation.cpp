@@ -1,0 +1,79 @@
+#include "firmware/sensing/gravity_compensation.hpp"
+
+#include <cstdint>
+
+#include "firmware/fixed/trig.hpp"
+
+namespace bf::sensing {
+namespace {
+
+using fx::detail::div_round;
+using fx::detail::sat32;
+
+Vec3 force_of(const Wrench6& w) { return {w[0], w[1], w[2]}; }
+Vec3 torque_of(const Wrench6& w) { return {w[3], w[4], w[5]}; }
+Wrench6 join(const Vec3& f, const Vec3& t) { return Wrench6{{f[0], f[1], f[2], t[0], t[1], t[2]}}; }
+
+// (a_raw * b_raw - c_raw * d_raw) / 1000 in Q15.16: a, c in mm and b, d in N (both Q15.16) give
+// N*mm in Q.32; one rounding for the /1000 and the shift together. |r| <= 1000 mm keeps the two
+// products below 2^62.
+q16 cross_term_nm(q16 a, q16 b, q16 c, q16 d) {
+  const std::int64_t nmm_q32 = std::int64_t{a.raw()} * b.raw() - std::int64_t{c.raw()} * d.raw();
+  return q16::from_raw(sat32(div_round(nmm_q32, std::int64_t{1000} << 16)));
+}
+
+Rot3 rot_from_abc(const Vec3& abc) { return rot_from_kuka_abc(abc[0], abc[1], abc[2]); }
+
+}  // namespace
+
+Fault validate(const GravityConfig& cfg) {
+  if (cfg.weight_n < q16::zero() || kMaxWeightN < cfg.weight_n) return Fault::InvalidParameter;
+  for (q16 c : cfg.cog_mm)
+    if (kMaxCogMm < fx::abs(c)) return Fault::InvalidParameter;
+  if (!(q16::from_int(-180) < cfg.base_tilt_x_deg) || q16::from_int(180) < cfg.base_tilt_x_deg)
+    return Fault::InvalidParameter;
+  if (q16::from_int(90) < fx::abs(cfg.base_tilt_y_deg)) return Fault::InvalidParameter;
+  return Fault::None;
+}
+
+GravityModel prepare(const GravityConfig& cfg) {
+  GravityModel m;
+  const fx::SinCos phi = fx::sincos_deg(cfg.base_tilt_x_deg);
+  const fx::SinCos varphi = fx::sincos_deg(cfg.base_tilt_y_deg);
+  // g_B = (-g sin varphi, g sin phi cos varphi, -g cos phi cos varphi): eq. 2's vector.
+  m.g_base = {-fx::mul(cfg.weight_n, varphi.sin), fx::mul(fx::mul(cfg.weight_n, phi.sin), varphi.cos),
+              -fx::mul(fx::mul(cfg.weight_n, phi.cos), varphi.cos)};
+  m.cog_mm = cfg.cog_mm;
+  m.zero = cfg.zero;
+  m.sensor_in_flange = rot_from_abc(cfg.sensor_abc_deg);
+  m.belt_t = transpose(rot_from_abc(cfg.belt_abc_deg));
+  return m;
+}
+
+Rot3 sensor_rotation(const GravityModel& m, const Pose6& flange_pose) {
+  return mul(rot_from_pose(flange_pose), m.sensor_in_flange);
+}
+
+Wrench6 gravity_load(const GravityModel& m, const Rot3& sensor_rot) {
+  const Vec3 f = rot_apply_transposed(sensor_rot, m.g_base);
+  const Vec3& r = m.cog_mm;
+  const Vec3 t{cross_term_nm(r[1], f[2], r[2], f[1]), cross_term_nm(r[2], f[0], r[0], f[2]),
+               cross_term_nm(r[0], f[1], r[1], f[0])};
+  return join(f, t);
+}
+
+Wrench6 compensate_sensor(const GravityModel& m, const Wrench6& raw, const Rot3& sensor_rot) {
+  const Wrench6 load = gravity_load(m, sensor_rot);
+  Wrench6 c;
+  for (std::size_t i = 0; i < 6; ++i) c[i] = raw[i] - load[i] - m.zero[i];
+  return c;
+}
+
+Wrench6 compensate(const GravityModel& m, const Wrench6& raw, const Pose6& flange_pose) {
+  const Rot3 rs = sensor_rotation(m, flange_pose);
+  const Wrench6 sc = compensate_sensor(m, raw, rs);
+  const Rot3 to_belt = mul(m.belt_t, rs);
+  return join(rot_apply(to_belt, force_of(sc)), rot_apply(to_belt, torque_of(sc)));
+}
+
+}  // namespace bf::sensing
