@@ -26,6 +26,8 @@ enum class Fault : std::uint16_t {
   SensorStartupFailed = 106,   // calibration echo, matrix, counts or version read failed
   SensorStuck = 107,           // raw gages identical for too many samples (frozen ADC / cable)
   SensorStatusWarning = 108,   // non-critical status bit (0, 8, 14): counted
+  SensorNoAnswer = 109,        // one SG request unanswered (retried at the next poll): counted
+  TareRefused = 110,           // bias capture refused (in contact, busy, or sensor not running)
   // --- RSI (KUKA) ---
   RsiMalformed = 201,     // unparsable, unbalanced, truncated, non-numeric XML
   RsiOversize = 202,      // packet longer than the 1024-byte limit
@@ -62,7 +64,7 @@ struct FaultInfo {
   std::string_view text;
 };
 
-inline constexpr std::array<FaultInfo, 29> kFaultTable{{
+inline constexpr std::array<FaultInfo, 31> kFaultTable{{
     {Fault::SensorTimeout, Reaction::Retract, "sensor_timeout", "force sensor stopped answering"},
     {Fault::SensorCriticalStatus, Reaction::Retract, "sensor_critical_status", "force sensor reports a critical status"},
     {Fault::GageSaturated, Reaction::Retract, "gage_saturated", "strain gage saturated (overload or broken cable)"},
@@ -71,6 +73,8 @@ inline constexpr std::array<FaultInfo, 29> kFaultTable{{
     {Fault::SensorStartupFailed, Reaction::Hold, "sensor_startup_failed", "force sensor start-up sequence failed"},
     {Fault::SensorStuck, Reaction::Retract, "sensor_stuck", "force sensor readings frozen"},
     {Fault::SensorStatusWarning, Reaction::Count, "sensor_status_warning", "force sensor non-critical status bit"},
+    {Fault::SensorNoAnswer, Reaction::Count, "sensor_no_answer", "one force sensor request went unanswered"},
+    {Fault::TareRefused, Reaction::Count, "tare_refused", "sensor bias capture refused"},
     {Fault::RsiMalformed, Reaction::Count, "rsi_malformed", "malformed RSI packet rejected"},
     {Fault::RsiOversize, Reaction::Count, "rsi_oversize", "RSI packet above 1024 bytes rejected"},
     {Fault::RsiMissingIpoc, Reaction::Count, "rsi_missing_ipoc", "RSI packet without IPOC rejected"},
