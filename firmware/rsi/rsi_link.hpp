@@ -1,0 +1,157 @@
+// The firmware's end of the RSI link, over any hal::DatagramPort (UDP socket, MCU stack, virtual).
+//
+// Per robot cycle the cell calls poll() until it returns Packet (or Idle), computes the correction
+// and calls reply() once. poll():
+//   * reads at most one datagram (never blocks);
+//   * a sender other than the configured robot is counted (Fault::RsiWrongPeer) and never answered
+//     (robot.port == 0 accepts any source port of the robot's address; robot.ipv4 == 0 accepts
+//     nobody: the robot's address must be configured);
+//   * parses it; a bad packet is counted under its numbered fault and not answered (the robot
+//     counts the missing answer as late, which is what its Timeout is for);
+//   * old RSI (<= 2.3) opens with a short, empty <Rob>: before the first good packet of a session
+//     that is a Greeting (no reply: there is no IPOC to echo); later it is RsiMissingIpoc.
+// reply() answers the last good packet, to the address it came from, echoing its IPOC; once.
+// Faults are raised into the FaultLog given (all of them are Reaction::Count) and counted here.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "firmware/faults/faults.hpp"
+#include "firmware/rsi/rsi_formatter.hpp"
+#include "firmware/rsi/rsi_parser.hpp"
+#include "hal/datagram.hpp"
+
+namespace bf::rsi {
+
+struct LinkConfig {
+  hal::Endpoint robot{};  // the robot controller's RSI address (port 0: any source port)
+  SenType sen_type{};     // SENTYPE of the robot's config, default "ImFree"
+  bool send_ak = false;   // also send <AK> (the robot's RECEIVE section has AK.A1..A6)
+};
+
+struct LinkCounters {
+  std::uint32_t datagrams = 0;      // everything received
+  std::uint32_t accepted = 0;       // good packets from the robot
+  std::uint32_t replies = 0;        // replies sent
+  std::uint32_t send_errors = 0;    // send_to failed (WouldBlock / Error)
+  std::uint32_t rx_errors = 0;      // receive() returned -1 (socket error or datagram > buffer)
+  std::uint32_t wrong_peer = 0;     // Fault::RsiWrongPeer
+  std::uint32_t malformed = 0;      // Fault::RsiMalformed
+  std::uint32_t oversize = 0;       // Fault::RsiOversize
+  std::uint32_t missing_ipoc = 0;   // Fault::RsiMissingIpoc
+  std::uint32_t out_of_range = 0;   // Fault::RsiOutOfRange
+  std::uint32_t greetings = 0;      // old RSI's empty first packet
+  std::uint32_t reply_refused = 0;  // reply() without a packet to answer, or formatting failed
+  ParseError last_error = ParseError::Ok;
+};
+
+enum class LinkEvent : std::uint8_t { Idle, Packet, Rejected, WrongPeer, RxError, Greeting };
+
+struct PollResult {
+  LinkEvent event = LinkEvent::Idle;
+  Fault fault = Fault::None;
+  ParseError error = ParseError::Ok;
+};
+
+template <hal::DatagramPort Port>
+class RsiLink {
+ public:
+  RsiLink(Port& port, const LinkConfig& cfg, FaultLog* faults = nullptr) : port_(port), cfg_(cfg), faults_(faults) {}
+
+  PollResult poll() {
+    hal::Endpoint from{};
+    const std::int32_t n = port_.receive(std::span<std::uint8_t>(rx_), from);
+    if (n == 0) return {};
+    ++c_.datagrams;
+    if (n < 0) {
+      ++c_.rx_errors;
+      return {LinkEvent::RxError, Fault::None, ParseError::Ok};
+    }
+    if (!from_robot(from)) {
+      ++c_.wrong_peer;
+      return raise({LinkEvent::WrongPeer, Fault::RsiWrongPeer, ParseError::Ok});
+    }
+    const auto len = static_cast<std::size_t>(n);
+    const ParseError e = parse_rob(std::span<const std::uint8_t>(rx_.data(), len), pkt_);
+    c_.last_error = e;
+    if (e == ParseError::Ok) {
+      ++c_.accepted;
+      ++session_accepted_;
+      pending_ = true;
+      reply_to_ = from;
+      return {LinkEvent::Packet, Fault::None, e};
+    }
+    pending_ = false;
+    if (e == ParseError::EmptyRob && session_accepted_ == 0) {
+      ++c_.greetings;
+      return {LinkEvent::Greeting, Fault::None, e};
+    }
+    const Fault f = to_fault(e);
+    switch (f) {
+      case Fault::RsiOversize: ++c_.oversize; break;
+      case Fault::RsiMissingIpoc: ++c_.missing_ipoc; break;
+      case Fault::RsiOutOfRange: ++c_.out_of_range; break;
+      default: ++c_.malformed; break;
+    }
+    return raise({LinkEvent::Rejected, f, e});
+  }
+
+  // The last good packet (valid after poll() returned Packet).
+  const RobPacket& packet() const { return pkt_; }
+  bool reply_pending() const { return pending_; }
+
+  hal::IoResult reply(const SenReply& r) {
+    if (!pending_) {
+      ++c_.reply_refused;
+      return hal::IoResult::Error;
+    }
+    pending_ = false;
+    SenReply out = r;
+    out.ak_enabled = r.ak_enabled || cfg_.send_ak;
+    const std::size_t n = format_sen(cfg_.sen_type, out, pkt_.ipoc, std::span<char>(tx_));
+    if (n == 0) {
+      ++c_.reply_refused;
+      return hal::IoResult::Error;
+    }
+    const hal::IoResult res =
+        port_.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(tx_.data()), n), reply_to_);
+    if (res == hal::IoResult::Ok) ++c_.replies;
+    else ++c_.send_errors;
+    return res;
+  }
+
+  // A new RSI session (RSI_ON again): old RSI's greeting is accepted once more.
+  void restart() {
+    session_accepted_ = 0;
+    pending_ = false;
+  }
+
+  const LinkCounters& counters() const { return c_; }
+  const LinkConfig& config() const { return cfg_; }
+
+ private:
+  bool from_robot(const hal::Endpoint& from) const {
+    return cfg_.robot.ipv4 != 0 && from.ipv4 == cfg_.robot.ipv4 && (cfg_.robot.port == 0 || from.port == cfg_.robot.port);
+  }
+  PollResult raise(PollResult r) {
+    if (faults_ != nullptr && r.fault != Fault::None) faults_->raise(r.fault);
+    return r;
+  }
+
+  Port& port_;
+  LinkConfig cfg_;
+  FaultLog* faults_;
+  // One byte more than an MTU-sized datagram: anything that arrives longer than kMaxPacket is
+  // seen (and refused as oversize) rather than silently cut by the port.
+  std::array<std::uint8_t, 1536> rx_{};
+  std::array<char, kMaxReply> tx_{};
+  RobPacket pkt_{};
+  hal::Endpoint reply_to_{};
+  std::uint32_t session_accepted_ = 0;
+  bool pending_ = false;
+  LinkCounters c_{};
+};
+
+}  // namespace bf::rsi

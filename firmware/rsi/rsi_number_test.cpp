@@ -1,0 +1,153 @@
+#include "firmware/rsi/rsi_number.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <string_view>
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using namespace bf::rsi;
+using fx::q16;
+
+namespace {
+
+std::int32_t parsed_raw(std::string_view s) {
+  q16 v = q16::from_raw(123456789);
+  const NumberError e = parse_q16(s, v);
+  CHECK_EQUAL(static_cast<int>(NumberError::Ok), static_cast<int>(e));
+  return v.raw();
+}
+
+NumberError parse_error(std::string_view s) {
+  q16 v;
+  return parse_q16(s, v);
+}
+
+// Independent reference: integer-part + fraction digits as a ratio (fixed.hpp's div_round).
+std::int32_t reference_raw(bool neg, std::int64_t num, std::int64_t den) {
+  return q16::ratio(neg ? -num : num, den).raw();
+}
+
+// Tiny deterministic generator (no <random> on the target).
+struct Lcg {
+  std::uint64_t s = 0x9E3779B97F4A7C15ULL;
+  std::uint32_t next() {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<std::uint32_t>(s >> 33);
+  }
+};
+
+// NUL-terminated text of v (buf holds 16).
+const char* fmt(q16 v, char (&buf)[16]) {
+  const std::size_t n = format_q16_4dp(v, std::span<char>(buf, 15));
+  buf[n] = '\0';
+  return buf;
+}
+
+}  // namespace
+
+TEST_GROUP(RsiNumber){};
+
+TEST(RsiNumber, PlainDecimals) {
+  CHECK_EQUAL(0, parsed_raw("0"));
+  CHECK_EQUAL(0, parsed_raw("0.00000"));
+  CHECK_EQUAL(0, parsed_raw("-0.0"));
+  CHECK_EQUAL(65536, parsed_raw("1"));
+  CHECK_EQUAL(65536 * 6 + 26214, parsed_raw("6.4"));  // 0.4 * 65536 = 26214.4 -> 26214
+  CHECK_EQUAL(-(65536 * 6 + 26214), parsed_raw("-6.4"));
+  CHECK_EQUAL(32768, parsed_raw(".5"));
+  CHECK_EQUAL(65536 * 6, parsed_raw("6."));
+  CHECK_EQUAL(65536 * 12, parsed_raw("+12"));
+  CHECK_EQUAL(65536 * 7, parsed_raw("0007.000"));
+  CHECK_EQUAL(reference_raw(false, 50001234, 100000), parsed_raw("500.01234"));
+}
+
+TEST(RsiNumber, RoundsToNearestTiesAwayFromZero) {
+  // Half an LSB is 2^-17 = 0.00000762939453125 exactly.
+  CHECK_EQUAL(1, parsed_raw("0.00000762939453125"));
+  CHECK_EQUAL(-1, parsed_raw("-0.00000762939453125"));
+  CHECK_EQUAL(0, parsed_raw("0.00000762939453124"));
+  CHECK_EQUAL(0, parsed_raw("0.0000076293945312499999"));  // past 17 digits: still below the tie
+  CHECK_EQUAL(1, parsed_raw("0.0000076293945312500001"));
+  CHECK_EQUAL(3, parsed_raw("0.0000381469726562500"));  // 2.5 LSB -> 3
+  CHECK_EQUAL(-3, parsed_raw("-0.00003814697265625"));
+  // Rounding carries into the integer part.
+  CHECK_EQUAL(65536, parsed_raw("0.99999999"));
+  CHECK_EQUAL(-65536 * 3, parsed_raw("-2.999999999"));
+}
+
+TEST(RsiNumber, RangeEdges) {
+  CHECK_EQUAL(INT32_MAX, parsed_raw("32767.99998474121"));  // (2^31 - 1) / 2^16 rounded to decimals
+  CHECK_EQUAL(INT32_MIN, parsed_raw("-32768"));
+  CHECK_EQUAL(INT32_MIN, parsed_raw("-32768.0000076"));      // rounds to exactly -2^31
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("32768")));
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("32767.99999237060546875")));  // rounds up to 2^31
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("-32768.0000077")));
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("99999999999999999999")));
+}
+
+TEST(RsiNumber, RefusesWhatIsNotAFixedPointDecimal) {
+  const char* bad[] = {"", "-", "+", ".", "-.", "1.2.3", "1,5", " 1", "1 ", "0x10", "inf", "nan", "--1", "+-1", "1-", "abc", "1/2"};
+  for (const char* s : bad) {
+    const NumberError e = parse_error(s);
+    if (e != NumberError::NotANumber) FAIL(s);
+  }
+  CHECK_EQUAL(static_cast<int>(NumberError::Exponent), static_cast<int>(parse_error("1e3")));
+  CHECK_EQUAL(static_cast<int>(NumberError::Exponent), static_cast<int>(parse_error("1.5E-2")));
+  CHECK_EQUAL(static_cast<int>(NumberError::TooLong), static_cast<int>(parse_error("0.000000000000000000000000000000001")));
+  std::uint32_t u = 0;
+  CHECK_EQUAL(static_cast<int>(NumberError::Ok), static_cast<int>(parse_uint("42", 100, u)));
+  CHECK_EQUAL(42U, u);
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_uint("101", 100, u)));
+  CHECK_EQUAL(static_cast<int>(NumberError::NotANumber), static_cast<int>(parse_uint("-1", 100, u)));
+  CHECK_EQUAL(static_cast<int>(NumberError::NotANumber), static_cast<int>(parse_uint("", 100, u)));
+  CHECK_EQUAL(static_cast<int>(NumberError::Exponent), static_cast<int>(parse_uint("1e2", 100, u)));
+}
+
+TEST(RsiNumber, RandomDecimalsMatchTheRatioReference) {
+  Lcg g;
+  char buf[40];
+  for (int k = 0; k < 20000; ++k) {
+    const std::uint32_t ip = g.next() % 32768U;
+    const int nd = static_cast<int>(g.next() % 10U);  // 0..9 fraction digits
+    std::int64_t den = 1;
+    for (int d = 0; d < nd; ++d) den *= 10;
+    const std::int64_t frac = nd == 0 ? 0 : static_cast<std::int64_t>(g.next()) % den;
+    const bool neg = (g.next() & 1U) != 0;
+    int n = std::snprintf(buf, sizeof buf, "%s%u", neg ? "-" : "", static_cast<unsigned>(ip));
+    if (nd > 0) n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), ".%0*lld", nd, static_cast<long long>(frac));
+    const std::int32_t want = reference_raw(neg, static_cast<std::int64_t>(ip) * den + frac, den);
+    const std::int32_t got = parsed_raw(std::string_view(buf, static_cast<std::size_t>(n)));
+    if (want != got) FAIL(buf);
+  }
+}
+
+TEST(RsiNumber, FormatsFourDecimalsRoundedNeverMinusZero) {
+  char b[16];
+  STRCMP_EQUAL("0.0000", (fmt(q16::zero(), b)));
+  STRCMP_EQUAL("1.0000", (fmt(q16::one(), b)));
+  STRCMP_EQUAL("-6.4000", (fmt(q16::ratio(-64, 10), b)));
+  STRCMP_EQUAL("0.0000", (fmt(q16::from_raw(-1), b)));   // -0.0000153 -> "0.0000"
+  STRCMP_EQUAL("0.0000", (fmt(q16::from_raw(-3), b)));   // -0.0000458
+  STRCMP_EQUAL("-0.0001", (fmt(q16::from_raw(-4), b)));  // -0.0000610
+  STRCMP_EQUAL("0.0001", (fmt(q16::from_raw(4), b)));
+  // Exactly half of 0.0001: 0.00005 = 3.2768 raw is never a tie on raw values; 1.99995 -> 2.0000.
+  STRCMP_EQUAL("2.0000", (fmt(q16::ratio(199995, 100000), b)));
+  STRCMP_EQUAL("32768.0000", (fmt(q16::max(), b)));
+  STRCMP_EQUAL("-32768.0000", (fmt(q16::min(), b)));
+  char small[5];
+  CHECK_EQUAL(0U, format_q16_4dp(q16::one(), small));  // "1.0000" needs 6
+}
+
+TEST(RsiNumber, FormatThenParseIsWithinHalfAFourDecimalStep) {
+  // 1e-4 / 2 = 3.2768 LSB: parsing the printed text lands within 4 LSB of where it started.
+  char b[16];
+  for (std::int64_t raw = INT32_MIN; raw <= INT32_MAX; raw += 9973 * 7) {
+    const q16 v = q16::from_raw(static_cast<std::int32_t>(raw));
+    const std::int32_t back = parsed_raw(fmt(v, b));
+    const std::int64_t d = static_cast<std::int64_t>(back) - raw;
+    if (d > 4 || d < -4) FAIL("round trip");
+  }
+}
