@@ -28,7 +28,11 @@ StabilityVerdict check_stability(const FuzzyPidConfig& c, q16 stiffness_n_per_mm
   if (stiffness_n_per_mm <= q16::zero()) return v;
   v.bound = q16::from_int(2) / stiffness_n_per_mm;
   v.ratio = v.kp_eff_max / v.bound;
-  v.stable = v.ratio <= q16::one() - margin;
+  // Decided exactly in 64 bits (K L is Q32), not on the rounded ratio; strict as eq. 21: K L = 2 is
+  // a pole on the unit circle, an undamped oscillation.
+  const std::int64_t kl = std::int64_t{v.kp_eff_max.raw()} * stiffness_n_per_mm.raw();
+  const std::int64_t limit = (std::int64_t{2} * (q16::one() - margin).raw()) << 16;
+  v.stable = kl < limit;
   return v;
 }
 

@@ -7,7 +7,7 @@
 //
 // A configuration is judged by its largest effective proportional gain: FC1 alone can reach
 // Kp0 + max(dKp); with FC2, Kp0 + max(lambda_p) * max(dKp); both capped by gain_max.kp. It is
-// stable with margin m when  K_eff * L_p <= 2 (1 - m).
+// stable with margin m when  K_eff * L_p < 2 (1 - m) (strict: equality is an undamped oscillation).
 #pragma once
 
 #include "firmware/control/fuzzy_pid.hpp"
@@ -15,7 +15,7 @@
 namespace bf::control {
 
 struct StabilityVerdict {
-  bool stable = false;   // K_eff * L_p <= 2 (1 - margin)
+  bool stable = false;   // K_eff * L_p < 2 (1 - margin), decided exactly
   q16 kp_eff_max{};      // largest effective Kp the configuration can produce
   q16 bound{};           // 2 / L_p
   q16 ratio{};           // kp_eff_max / bound (< 1 is stable; 1 - ratio is the margin achieved)
