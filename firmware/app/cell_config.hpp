@@ -15,6 +15,7 @@
 #include "firmware/control/fuzzy_pid.hpp"
 #include "firmware/control/speed_gain.hpp"
 #include "firmware/fixed/fixed.hpp"
+#include "firmware/sensing/gravity_compensation.hpp"
 
 namespace bf::app {
 
@@ -22,9 +23,8 @@ using fx::q16;
 using namespace fx::literals;
 
 // Slots for the configs colleagues own. Until their headers land these are empty placeholders so
-// the aggregate compiles; the field names (ati, gravity, rsi) are what stays.
+// the aggregate compiles; the field names (ati, rsi) are what stays. gravity is sensing's own.
 struct AtiConfigSlot {};
-struct GravityConfigSlot {};
 struct RsiConfigSlot {};
 
 // The frame the robot's RSI correction (RKorr) is expressed in (RSI_ON / ST_CORR... parameter on
@@ -77,6 +77,10 @@ struct CellConfig {
   // entries must be 0 (no torque control): anything else is InvalidParameter.
   std::array<std::uint8_t, kAxes> selection{0, 0, 1, 0, 0, 0};
   CorrectionFrame correction_frame = CorrectionFrame::Base;
+  // Direction (+1 / -1) along the force axis of the belt frame in which the blade moves to press
+  // harder; the pressing force is F_n = -press_direction * F_T[axis]. Default -1: Z_T points out of
+  // the belt toward the blade, the belt pushes the blade along +Z_T.
+  std::int8_t press_direction = -1;
   std::uint32_t cycle_us = 4000;       // RSI cycle: 4000 (IPO_FAST) or 12000 (IPO); pid/speed_gain tc must match
 
   // --- stability check of the gains against the contact (eq. 21) ---
@@ -85,7 +89,7 @@ struct CellConfig {
 
   // --- colleagues' modules (slots) ---
   AtiConfigSlot ati{};
-  GravityConfigSlot gravity{};
+  sensing::GravityConfig gravity{};  // also holds R1, the belt frame in base (belt_abc_deg)
   RsiConfigSlot rsi{};
 };
 

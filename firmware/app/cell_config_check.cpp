@@ -21,6 +21,8 @@ Fault validate(const CellConfig& c) {
   if (c.cycle_us != 4000 && c.cycle_us != 12000) return Fault::InvalidParameter;
   if (c.pid.tc_us != c.cycle_us || c.speed_gain.tc_us != c.cycle_us) return Fault::InvalidParameter;
   if (force_axis(c) < 0) return Fault::InvalidParameter;
+  if (c.press_direction != 1 && c.press_direction != -1) return Fault::InvalidParameter;
+  if (sensing::validate(c.gravity) != Fault::None) return Fault::InvalidParameter;
   if (static_cast<std::uint8_t>(c.correction_frame) > static_cast<std::uint8_t>(CorrectionFrame::Belt))
     return Fault::InvalidParameter;
 
@@ -37,6 +39,11 @@ Fault validate(const CellConfig& c) {
   if (!(zero < c.max_step_mm) || !(zero < c.max_step_deg)) return Fault::InvalidParameter;
   if (!(zero < c.max_total_mm) || !(zero < c.max_total_deg)) return Fault::InvalidParameter;
   if (c.max_total_mm < c.max_step_mm || c.max_total_deg < c.max_step_deg) return Fault::InvalidParameter;
+  if (c.max_total_mm > q16::from_int(1000) || c.max_total_deg > q16::from_int(180)) return Fault::InvalidParameter;
+  // Approach and retract must fit in one cycle's step (else the limiter would silently slow them).
+  if (mm_per_cycle(c.approach_speed_mm_s, c.cycle_us) > c.max_step_mm ||
+      mm_per_cycle(c.retract_speed_mm_s, c.cycle_us) > c.max_step_mm)
+    return Fault::InvalidParameter;
 
   // Timing.
   if (c.force_max_age_us == 0 || c.sensor_timeout_us < c.force_max_age_us) return Fault::InvalidParameter;

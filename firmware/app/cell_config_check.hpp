@@ -22,4 +22,9 @@ constexpr bool reference_in_range(const CellConfig& c, q16 f_ref) {
 // is not a single translational axis.
 int force_axis(const CellConfig& c);
 
+// A rate (per second) times the cycle: mm/s -> mm per cycle, N/s -> N per cycle; rounded, saturating.
+constexpr q16 mm_per_cycle(q16 per_s, std::uint32_t cycle_us) {
+  return q16::from_raw(fx::detail::sat32(fx::detail::div_round(std::int64_t{per_s.raw()} * cycle_us, 1000000)));
+}
+
 }  // namespace bf::app

@@ -1,0 +1,215 @@
+#include "firmware/app/cell_loop.hpp"
+
+#include "firmware/app/cell_config_check.hpp"
+#include "firmware/control/speed_gain.hpp"
+#include "firmware/sensing/frames.hpp"
+
+namespace bf::app {
+
+CellModel prepare(const CellConfig& c) {
+  CellModel m;
+  const int axis = force_axis(c);
+  m.axis = axis < 0 ? 2 : axis;
+  m.press_sign = c.press_direction > 0 ? q16::one() : -q16::one();
+  m.approach_step_mm = mm_per_cycle(c.approach_speed_mm_s, c.cycle_us);
+  m.retract_step_mm = mm_per_cycle(c.retract_speed_mm_s, c.cycle_us);
+  m.ramp_step_n = mm_per_cycle(c.f_ref_ramp_n_per_s, c.cycle_us);
+  const sensing::Vec3& r1 = c.gravity.belt_abc_deg;
+  m.belt_in_base = sensing::rot_from_kuka_abc(r1[0], r1[1], r1[2]);
+  m.limiter = rsi::LimiterConfig{c.max_step_mm, c.max_step_deg, c.max_total_mm, c.max_total_deg};
+  return m;
+}
+
+void init(const CellConfig& c, CellLoopState& s) {
+  s = CellLoopState{};
+  s.f_ref_target_n = c.f_ref_n;
+}
+
+void restart_session(CellLoopState& s) {
+  s.limiter = rsi::LimiterState{};
+  s.total_clipped_last = false;
+}
+
+namespace {
+
+q16 ramp_toward(q16 now, q16 target, q16 step) {
+  if (now < target) return fx::min_of(now + step, target);
+  if (target < now) return fx::max_of(now - step, target);
+  return now;
+}
+
+struct CommandResult {
+  bool accepted = false;
+  bool tare = false;
+};
+
+CommandResult apply_command(const CellConfig& c, CellLoopState& s, const Command& cmd) {
+  CommandResult r;
+  switch (cmd.kind) {
+    case CommandKind::None: return r;
+    case CommandKind::Enable:
+      r.accepted = dispatch(s.sm, cmd.value != q16::zero() ? CellEvent::EnableOn : CellEvent::EnableOff).accepted;
+      return r;
+    case CommandKind::Approach: {
+      const bool was_idle = s.sm.state == CellState::Idle;
+      r.accepted = dispatch(s.sm, CellEvent::Approach).accepted;
+      if (r.accepted && was_idle) {
+        control::reset(s.pid);
+        s.sup = SupervisorState{};
+      }
+      return r;
+    }
+    case CommandKind::Retract: r.accepted = dispatch(s.sm, CellEvent::Retract).accepted; return r;
+    case CommandKind::Reset:
+      r.accepted = dispatch(s.sm, CellEvent::Reset).accepted;
+      if (r.accepted) {
+        s.faults.clear_latch();
+        control::reset(s.pid);
+        s.sup = SupervisorState{};
+        s.backed_off_mm = q16::zero();
+      }
+      return r;
+    case CommandKind::Tare:
+      r.accepted = dispatch(s.sm, CellEvent::Tare).accepted;
+      r.tare = r.accepted;
+      return r;
+    case CommandKind::SetForceRef:
+      if (!reference_in_range(c, cmd.value)) {
+        s.faults.raise(Fault::ReferenceOutOfRange);
+        return r;
+      }
+      s.f_ref_target_n = cmd.value;  // FORCE ramps to it; the others take it on entering FORCE
+      r.accepted = true;
+      return r;
+  }
+  return r;
+}
+
+// Turns a belt-frame translation into the correction frame.
+sensing::Vec3 to_correction_frame(const CellConfig& c, const CellModel& m, const Pose6& pose, const sensing::Vec3& d) {
+  switch (c.correction_frame) {
+    case CorrectionFrame::Belt: return d;
+    case CorrectionFrame::Base: return sensing::rot_apply(m.belt_in_base, d);
+    case CorrectionFrame::Tool:
+      return sensing::rot_apply_transposed(sensing::rot_from_pose(pose), sensing::rot_apply(m.belt_in_base, d));
+  }
+  return sensing::Vec3{};
+}
+
+}  // namespace
+
+CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, const CellInputs& in) {
+  CellOutputs o;
+
+  // 1. The command.
+  const CommandResult cr = apply_command(c, s, in.command);
+  o.command_accepted = cr.accepted;
+  o.tare_requested = cr.tare;
+
+  // 2. Supervision of what this cycle sees.
+  const auto axis = static_cast<std::size_t>(m.axis);
+  const q16 f_n = -(m.press_sign * in.force.belt[axis]);
+  const bool fresh = in.force.health.valid && in.force.health.age_us <= c.force_max_age_us;
+  o.f_normal_n = f_n;
+  SupervisorInputs si;
+  si.state = s.sm.state;
+  si.sensor = in.force.health;
+  si.normal_force_n = f_n;
+  si.correction_limited = s.total_clipped_last;
+  si.robot_delay_present = in.robot_delay_present;
+  si.robot_delay = in.robot_delay;
+  si.last_step_us = in.last_step_us;
+  const Verdict v = supervise(c, s.sup, s.faults, si);
+  o.fault = v.fault;
+  CellEvent fev{};
+  if (fault_event(v, fev)) dispatch(s.sm, fev);
+
+  // 3. Conditions.
+  if (s.sm.state == CellState::Approach && fresh && c.contact_threshold_n < f_n) {
+    dispatch(s.sm, CellEvent::Contact);
+    // Bumpless: start the reference at the force found and keep the approach speed as the
+    // controller's integral (mm per cycle), so the first FORCE cycle does not stop the robot.
+    control::reset(s.pid);
+    control::set_integral(s.pid, m.approach_step_mm);
+    s.f_ref_now_n = f_n;
+  }
+  // A retract is clear once it has sent retract_clear_distance_mm of motion while the force stayed
+  // below the clear force (any higher sample starts the distance again).
+  const bool low_force = fresh && f_n < c.retract_clear_force_n;
+  if (retracting(s.sm)) {
+    if (!low_force) s.backed_off_mm = q16::zero();
+    else if (!(s.backed_off_mm < c.retract_clear_distance_mm)) dispatch(s.sm, CellEvent::Clear);
+  }
+  if (!retracting(s.sm)) s.backed_off_mm = q16::zero();
+
+  // 4. Motion along the force axis (mm per cycle, + = press harder).
+  q16 press{};
+  switch (s.sm.state) {
+    case CellState::Idle: break;
+    case CellState::Approach: press = m.approach_step_mm; break;
+    case CellState::Force:
+      s.f_ref_now_n = ramp_toward(s.f_ref_now_n, s.f_ref_target_n, m.ramp_step_n);
+      if (fresh) {
+        // The speed gain loop's limit, never above the per-cycle limit (so the controller's
+        // anti-windup sees the clamp that really applies).
+        o.u_limit_mm = fx::min_of(control::correction_limit(c.speed_gain, fx::abs(s.f_ref_now_n - f_n)), c.max_step_mm);
+        o.pid = control::update(c.pid, s.pid, s.f_ref_now_n, f_n, o.u_limit_mm);
+        press = o.pid.u;
+      }  // a stale sample: hold this cycle (the supervisor times the sensor out if it persists)
+      break;
+    case CellState::Retract: press = -m.retract_step_mm; break;
+    case CellState::Fault:
+      if (s.sm.fault_retracting) press = -m.retract_step_mm;
+      break;
+  }
+  o.f_ref_now_n = s.f_ref_now_n;
+
+  // 5. Selection matrix: the correction vector in T, one entry per axis, masked by S.
+  std::array<q16, kAxes> d_t{};
+  d_t[axis] = m.press_sign * press;
+  for (std::size_t i = 0; i < kAxes; ++i)
+    if (c.selection[i] == 0) d_t[i] = q16::zero();
+  o.step_belt_mm = d_t[axis];
+
+  // 6. Into the robot's correction frame (translations; rotations are position-controlled: 0).
+  const sensing::Vec3 d = to_correction_frame(c, m, in.robot_pose, sensing::Vec3{d_t[0], d_t[1], d_t[2]});
+  const Pose6 requested{d[0], d[1], d[2], q16::zero(), q16::zero(), q16::zero()};
+
+  // 7. Per-cycle and total limits.
+  const rsi::LimitResult lim = rsi::limit_correction(m.limiter, s.limiter, requested);
+  o.rkorr = lim.applied;
+  o.limit_flags = lim.flags;
+  if (retracting(s.sm) && low_force) s.backed_off_mm += fx::abs(m.press_sign * press);
+  const bool total_clipped = (lim.flags & rsi::kTotalClipped) != 0;
+  s.total_clipped_last = total_clipped && (s.sm.state == CellState::Approach || s.sm.state == CellState::Force);
+  // A retract that runs into the envelope cannot back off further: stop there.
+  if (total_clipped && retracting(s.sm)) {
+    if (s.sm.state == CellState::Retract) {
+      s.faults.raise(Fault::CorrectionLimit);
+      dispatch(s.sm, CellEvent::FaultHold);
+      o.fault = Fault::CorrectionLimit;
+    } else {
+      dispatch(s.sm, CellEvent::Clear);
+    }
+  }
+
+  o.state = s.sm.state;
+  o.correcting = correcting(s.sm);
+  o.stop = s.sm.state == CellState::Fault && !s.sm.fault_retracting;
+  return o;
+}
+
+Fault on_rsi_gap(const CellConfig& c, CellLoopState& s, std::uint32_t cycles_missing) {
+  const Verdict v = check_rsi_gap(c, s.faults, s.sm.state, cycles_missing);
+  CellEvent ev{};
+  if (fault_event(v, ev)) dispatch(s.sm, ev);
+  return v.fault;
+}
+
+bool command(const CellConfig& c, CellLoopState& s, const Command& cmd, bool* tare) {
+  const CommandResult r = apply_command(c, s, cmd);
+  if (tare != nullptr) *tare = r.tare;
+  return r.accepted;
+}
+
+}  // namespace bf::app

@@ -1,0 +1,348 @@
+#include "firmware/app/cell_loop.hpp"
+
+#include "firmware/app/cell_config_check.hpp"
+#include "firmware/control/speed_gain.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using namespace bf::app;
+using namespace bf::fx::literals;
+
+namespace {
+// A fresh, healthy sample pressing with `f_n` newtons (belt pushes the blade along +Z_T).
+ForceSample pressing(q16 f_n) {
+  ForceSample s;
+  s.belt[2] = f_n;
+  s.health = {true, 1000, 0, false};
+  return s;
+}
+
+// Within 2 LSB: rotations through Q1.30 round once per product.
+void check_near(q16 want, q16 got, int lsb = 2) {
+  const int d = want.raw() - got.raw();
+  CHECK_TEXT(d <= lsb && d >= -lsb, "values differ by more than the rounding allowance");
+}
+}  // namespace
+
+TEST_GROUP(CellLoop) {
+  CellConfig cfg = default_cell_config();
+  CellModel model{};
+  CellLoopState st{};
+  CellInputs in{};
+
+  void setup() override {
+    CHECK(validate(cfg) == Fault::None);
+    model = prepare(cfg);
+    init(cfg, st);
+    in.force = pressing(0_q16);
+  }
+  void rebuild() {
+    CHECK(validate(cfg) == Fault::None);
+    model = prepare(cfg);
+  }
+  CellOutputs run(const Command& cmd = {}) {
+    in.command = cmd;
+    const CellOutputs o = step(cfg, model, st, in);
+    in.command = {};
+    return o;
+  }
+  void enter_force() {
+    run({CommandKind::Enable, 1_q16});
+    CHECK(run({CommandKind::Approach, {}}).state == CellState::Approach);
+    in.force = pressing(3_q16);
+    CHECK(run().state == CellState::Force);
+  }
+};
+
+TEST(CellLoop, IdleSendsNothingAndDoesNotStop) {
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Idle);
+  CHECK(o.rkorr == Pose6{});
+  CHECK(!o.stop && !o.correcting);
+}
+
+TEST(CellLoop, ApproachNeedsEnableThenMovesIntoTheBeltAtApproachSpeed) {
+  CHECK(!run({CommandKind::Approach, {}}).command_accepted);
+  run({CommandKind::Enable, 1_q16});
+  const CellOutputs o = run({CommandKind::Approach, {}});
+  CHECK(o.state == CellState::Approach);
+  // 5 mm/s * 4 ms = 0.02 mm per cycle along -Z_T; R1 = identity: base -Z.
+  check_near(-0.02_q16, o.rkorr.z);
+  CHECK(o.rkorr.x == q16::zero() && o.rkorr.y == q16::zero());
+  CHECK(o.rkorr.a == q16::zero() && o.rkorr.b == q16::zero() && o.rkorr.c == q16::zero());
+}
+
+TEST(CellLoop, ContactAboveThresholdEntersForceBumplessly) {
+  run({CommandKind::Enable, 1_q16});
+  run({CommandKind::Approach, {}});
+  in.force = pressing(cfg.contact_threshold_n);  // at the threshold: not yet
+  CHECK(run().state == CellState::Approach);
+  in.force = pressing(cfg.contact_threshold_n + q16::from_raw(1));
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Force);
+  CHECK(o.f_ref_now_n <= o.f_normal_n + model.ramp_step_n);  // reference starts at the force found
+  CHECK(o.rkorr.z < q16::zero());                              // still pressing in, no stop
+}
+
+TEST(CellLoop, ForceReferenceRampsAtConfiguredRate) {
+  enter_force();
+  in.force = pressing(3_q16);
+  q16 prev = run().f_ref_now_n;
+  for (int i = 0; i < 20; ++i) {
+    const q16 now = run().f_ref_now_n;
+    check_near(model.ramp_step_n, now - prev, 0);  // 20 N/s * 4 ms = 0.08 N per cycle
+    prev = now;
+  }
+  // Lower the reference below the present one: it ramps down at the same rate.
+  CHECK(run({CommandKind::SetForceRef, 2_q16}).command_accepted);
+  const q16 a = run().f_ref_now_n;
+  check_near(-model.ramp_step_n, run().f_ref_now_n - a, 0);
+}
+
+TEST(CellLoop, ReferenceOutsideWorkingRangeIsRefusedWithFault) {
+  const CellOutputs o = run({CommandKind::SetForceRef, 31_q16});
+  CHECK(!o.command_accepted);
+  CHECK_EQUAL(1u, st.faults.count(Fault::ReferenceOutOfRange));
+  CHECK(st.f_ref_target_n == cfg.f_ref_n);
+  CHECK(!run({CommandKind::SetForceRef, -1_q16}).command_accepted);
+  CHECK(run({CommandKind::SetForceRef, 30_q16}).command_accepted);
+  CHECK(st.faults.latched() == Fault::None);
+}
+
+TEST(CellLoop, ForceLoopPressesWhenLightAndBacksOffWhenHeavy) {
+  enter_force();
+  st.f_ref_now_n = 15_q16;  // skip the ramp
+  in.force = pressing(10_q16);
+  CellOutputs o = run();  // the jump 3 -> 10 N kicks the derivative (on the measurement) once
+  o = run();
+  CHECK(o.pid.u > q16::zero());
+  CHECK(o.rkorr.z < q16::zero());  // -Z_T = into the belt
+  CHECK(o.u_limit_mm > q16::zero());
+  in.force = pressing(25_q16);
+  o = run();
+  o = run();
+  CHECK(o.rkorr.z > q16::zero());
+}
+
+TEST(CellLoop, SpeedGainLimitsTheCorrectionPerCycle) {
+  enter_force();
+  st.f_ref_now_n = 15_q16;
+  in.force = pressing(14_q16);  // |e| = 1 N: lambda_v = 1
+  CellOutputs o = run();
+  check_near(control::correction_limit(cfg.speed_gain, 1_q16), o.u_limit_mm, 0);
+  in.force = pressing(3_q16);  // |e| = 12 N: lambda_v = 3, capped by the per-cycle limit
+  o = run();
+  check_near(fx::min_of(control::correction_limit(cfg.speed_gain, 12_q16), cfg.max_step_mm), o.u_limit_mm, 0);
+  CHECK(control::correction_limit(cfg.speed_gain, 1_q16) < o.u_limit_mm);
+  CHECK(fx::abs(o.rkorr.z) <= o.u_limit_mm);
+}
+
+TEST(CellLoop, StaleSampleInForceHoldsTheCycle) {
+  enter_force();
+  in.force.health.age_us = cfg.force_max_age_us + 1;
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Force);  // not timed out yet
+  CHECK(o.rkorr == Pose6{});
+}
+
+TEST(CellLoop, SelectionMatrixPicksTheForceAxisAndZeroesTheOthers) {
+  cfg.selection = {1, 0, 0, 0, 0, 0};
+  rebuild();
+  run({CommandKind::Enable, 1_q16});
+  in.force.belt = Wrench6{{7_q16, 0_q16, 9_q16, 1_q16, 1_q16, 1_q16}};  // Z force ignored: X is force-controlled
+  in.force.belt[0] = 0_q16;
+  const CellOutputs o = run({CommandKind::Approach, {}});
+  check_near(-0.02_q16, o.rkorr.x);
+  CHECK(o.rkorr.y == q16::zero() && o.rkorr.z == q16::zero());
+}
+
+TEST(CellLoop, BaseFrameRotatesByTheBeltFrame) {
+  cfg.gravity.belt_abc_deg = {0_q16, 90_q16, 0_q16};  // Ry(90): Z_T = +X_base
+  rebuild();
+  run({CommandKind::Enable, 1_q16});
+  const CellOutputs o = run({CommandKind::Approach, {}});
+  check_near(-0.02_q16, o.rkorr.x);
+  check_near(0_q16, o.rkorr.y);
+  check_near(0_q16, o.rkorr.z);
+}
+
+TEST(CellLoop, ToolFrameAlsoUndoesTheToolOrientation) {
+  cfg.gravity.belt_abc_deg = {0_q16, 90_q16, 0_q16};  // press direction in base: -X
+  cfg.correction_frame = CorrectionFrame::Tool;
+  rebuild();
+  in.robot_pose.a = 90_q16;  // tool turned 90 deg about Z: base -X is tool +Y
+  run({CommandKind::Enable, 1_q16});
+  const CellOutputs o = run({CommandKind::Approach, {}});
+  check_near(0_q16, o.rkorr.x);
+  check_near(0.02_q16, o.rkorr.y);
+  check_near(0_q16, o.rkorr.z);
+}
+
+TEST(CellLoop, BeltFrameSendsTheBeltVector) {
+  cfg.gravity.belt_abc_deg = {30_q16, 20_q16, 10_q16};
+  cfg.correction_frame = CorrectionFrame::Belt;
+  rebuild();
+  run({CommandKind::Enable, 1_q16});
+  const CellOutputs o = run({CommandKind::Approach, {}});
+  CHECK(o.rkorr.x == q16::zero() && o.rkorr.y == q16::zero());
+  check_near(-0.02_q16, o.rkorr.z, 0);
+}
+
+TEST(CellLoop, RetractCommandBacksOffUntilClearThenIdle) {
+  enter_force();
+  CellOutputs o = run({CommandKind::Retract, {}});
+  CHECK(o.state == CellState::Retract);
+  check_near(0.04_q16, o.rkorr.z);  // 10 mm/s * 4 ms away from the belt
+  in.force = pressing(0.5_q16);     // below the clear force
+  int cycles = 0;
+  while (o.state == CellState::Retract && cycles < 1000) {
+    o = run();
+    ++cycles;
+  }
+  CHECK(o.state == CellState::Idle);
+  // 2 mm at 0.04 mm per cycle (0.04 is 2621/65536: one more cycle to cover the full 2 mm), plus
+  // the cycle that declares it clear.
+  const int steps = (cfg.retract_clear_distance_mm.raw() + model.retract_step_mm.raw() - 1) / model.retract_step_mm.raw();
+  CHECK_EQUAL(steps + 1, cycles);
+  CHECK_EQUAL(51, steps);
+  CHECK(!o.stop);
+  CHECK(run().rkorr == Pose6{});
+}
+
+TEST(CellLoop, TareOnlyInIdle) {
+  CHECK(run({CommandKind::Tare, {}}).tare_requested);
+  enter_force();
+  const CellOutputs o = run({CommandKind::Tare, {}});
+  CHECK(!o.tare_requested && !o.command_accepted);
+}
+
+// --- faults injected in every active state -> the defined reaction ---
+
+TEST(CellLoop, SensorTimeoutInApproachForceAndRetractRetractsThenHoldsAndStops) {
+  for (int which = 0; which < 3; ++which) {
+    init(cfg, st);
+    restart_session(st);
+    in = CellInputs{};
+    in.force = pressing(0_q16);
+    if (which == 0) {
+      run({CommandKind::Enable, 1_q16});
+      run({CommandKind::Approach, {}});
+    } else {
+      enter_force();
+      if (which == 2) run({CommandKind::Retract, {}});
+    }
+    in.force.health.age_us = cfg.sensor_timeout_us + 1;
+    CellOutputs o = run();
+    CHECK(o.state == CellState::Fault);
+    CHECK(o.fault == Fault::SensorTimeout);
+    CHECK(st.faults.latched() == Fault::SensorTimeout);
+    CHECK(o.rkorr.z > q16::zero());  // backing away
+    CHECK(!o.stop);
+    CHECK(!run({CommandKind::Reset, {}}).command_accepted);  // still retracting
+    // A blind sensor never reports "clear": the retract runs to the envelope's edge and holds.
+    int cycles = 0;
+    while (st.sm.fault_retracting && cycles < 1000) {
+      o = run();
+      ++cycles;
+    }
+    CHECK(o.stop);
+    CHECK(st.limiter.total.z == cfg.max_total_mm);
+    CHECK(run().rkorr == Pose6{});
+    in.force = pressing(0_q16);
+    CHECK(run({CommandKind::Reset, {}}).command_accepted);
+    CHECK(st.sm.state == CellState::Idle);
+    CHECK(st.faults.latched() == Fault::None);
+  }
+}
+
+TEST(CellLoop, ForceAboveLimitInForceRetractsUntilClear) {
+  enter_force();
+  in.force = pressing(cfg.force_limit_n + 1_q16);
+  CellOutputs o = run();
+  CHECK(o.fault == Fault::ForceAboveLimit);
+  CHECK(o.state == CellState::Fault && st.sm.fault_retracting);
+  CHECK(o.rkorr.z > q16::zero());
+  in.force = pressing(0_q16);  // the blade left the belt
+  for (int i = 0; i < 52; ++i) o = run();
+  CHECK(!st.sm.fault_retracting);
+  CHECK(o.stop);
+}
+
+TEST(CellLoop, ForceAboveLimitInIdleHoldsWithoutMoving) {
+  in.force = pressing(cfg.force_limit_n + 1_q16);
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Fault);
+  CHECK(!st.sm.fault_retracting);
+  CHECK(o.rkorr == Pose6{});
+  CHECK(o.stop);
+}
+
+TEST(CellLoop, RsiPacketsMissingHoldsInEveryCorrectingState) {
+  for (int which = 0; which < 3; ++which) {
+    init(cfg, st);
+    in = CellInputs{};
+    in.force = pressing(0_q16);
+    if (which == 0) {
+      run({CommandKind::Enable, 1_q16});
+      run({CommandKind::Approach, {}});
+    } else {
+      enter_force();
+      if (which == 2) run({CommandKind::Retract, {}});
+    }
+    CHECK(on_rsi_gap(cfg, st, cfg.rsi_missing_limit_cycles) == Fault::None);
+    CHECK(on_rsi_gap(cfg, st, cfg.rsi_missing_limit_cycles + 1u) == Fault::RsiPacketsMissing);
+    CHECK(st.sm.state == CellState::Fault && !st.sm.fault_retracting);
+    const CellOutputs o = run();  // the robot is back: hold and stop
+    CHECK(o.rkorr == Pose6{});
+    CHECK(o.stop);
+  }
+  init(cfg, st);
+  CHECK(on_rsi_gap(cfg, st, 1000) == Fault::None);  // IDLE: nothing to miss
+}
+
+TEST(CellLoop, RobotDelayCounterRisingPastLimitHolds) {
+  enter_force();
+  in.robot_delay_present = true;
+  in.robot_delay = 100;
+  run();
+  in.robot_delay = 100 + cfg.rsi_late_limit + 1u;
+  const CellOutputs o = run();
+  CHECK(o.fault == Fault::RsiLate);
+  CHECK(o.state == CellState::Fault && o.stop);
+}
+
+TEST(CellLoop, CorrectionEnvelopeInForceRetracts) {
+  enter_force();
+  in.force = pressing(3_q16);  // the force never comes: the controller keeps pressing in
+  CellOutputs o{};
+  int cycles = 0;
+  while (o.state != CellState::Fault && cycles < 5000) {
+    o = run();
+    ++cycles;
+  }
+  CHECK(o.state == CellState::Fault);
+  CHECK(st.faults.latched() == Fault::CorrectionLimit);
+  CHECK(st.sm.fault_retracting);
+  CHECK(-st.limiter.total.z <= cfg.max_total_mm);
+  CHECK(o.rkorr.z > q16::zero());
+}
+
+TEST(CellLoop, RetractBlockedByEnvelopeWithForceStillHighHoldsAndStops) {
+  enter_force();
+  st.limiter.total.z = cfg.max_total_mm - 0.01_q16;  // already backed off to the edge
+  in.force = pressing(10_q16);
+  run({CommandKind::Retract, {}});
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Fault);
+  CHECK(st.faults.latched() == Fault::CorrectionLimit);
+  CHECK(o.stop);
+}
+
+TEST(CellLoop, LoopOverrunIsCountedNotLatched) {
+  enter_force();
+  in.last_step_us = cfg.step_budget_us + 1;
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Force);
+  CHECK_EQUAL(1u, st.faults.count(Fault::LoopOverrun));
+}
