@@ -4,7 +4,9 @@
 //   - error frames are enabled (CAN_RAW_ERR_FILTER) and decoded into CanStatus: bus-off, restart,
 //     controller warning/passive/active, controller overflows, TEC/REC from data[6..7]
 //     (linux/can/error.h); they are never handed to the caller as data frames
-//   - socket receive-queue drops are counted from SO_RXQ_OVFL into CanStatus::rx_overflows
+//   - socket receive-queue drops are counted from SO_RXQ_OVFL into CanStatus::rx_overflows; the
+//     kernel attaches its drop counter to the next frame it queues, so a drop becomes visible
+//     when the following frame is received
 // Classic CAN only (the ATI NETCANOEM is classic CAN, 11-bit IDs).
 #pragma once
 

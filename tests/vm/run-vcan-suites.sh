@@ -19,7 +19,7 @@ cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" || { echo "run-vcan-suites: build 
 # the guest script: identify the kernel, run the label, then the benchmark (figure only, never gating)
 GUEST="echo \"guest: \$(uname -a)\"; ctest --test-dir $BUILD -L vcan --output-on-failure; rc=\$?;
 [ \$rc = 0 ] || exit \$rc
-[ -x $BUILD/bin/vcan_latency_bench ] && $BUILD/bin/vcan_latency_bench --frames \${BF_BENCH_FRAMES:-20000} vcan0
+[ -x $BUILD/bin/vcan_latency_bench ] && $BUILD/bin/vcan_latency_bench --frames \${BF_BENCH_FRAMES:-10000} vcan0
 exit \$rc"
 
 if ip link show vcan0 >/dev/null 2>&1; then
