@@ -1,0 +1,402 @@
+// The CANopen node of the coprocessor (CiA 301 subset, docs/canopen.md): NMT slave, heartbeat
+// producer, SDO server over the parameter table, EMCY + fault history (0x1003), two telemetry
+// TPDOs, store/restore (0x1010/0x1011) over a hal::ParamStore. Allocation-free; templated on the
+// CAN port, the store and the cell link (no virtual calls).
+//
+// Frame routing is the caller's: the CAN port is shared with the force sensor driver, so the
+// board's receive loop offers each frame to handle_frame() (true = it was ours) and calls tick()
+// every cycle for timers. filters() gives the acceptance filters this node needs.
+//
+// Write protection (accidental reconfiguration from another node): parameter writes, store and
+// restore are accepted only in NMT pre-operational, or after writing the unlock signature to
+// 0x2000 (valid until an NMT state change, a reset, or 60 s without a successful write).
+// Refused: abort 0x08000020. Not-live parameters while the cell is correcting: abort 0x08000022.
+// Commands (0x2010-0x2014) need no unlock: the cell's state machine decides (refused: 0x08000022).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "firmware/canopen/nmt.hpp"
+#include "firmware/canopen/object_dictionary.hpp"
+#include "firmware/canopen/sdo_server.hpp"
+#include "firmware/params/cell_link.hpp"
+#include "firmware/params/param_access.hpp"
+#include "firmware/params/param_record.hpp"
+#include "firmware/params/param_table.hpp"
+#include "hal/can.hpp"
+#include "hal/param_store.hpp"
+
+namespace bf::params {
+
+inline constexpr std::uint32_t kEmcyBase = 0x080;
+inline constexpr std::uint32_t kTpdo1Base = 0x180;
+inline constexpr std::uint32_t kTpdo2Base = 0x280;
+inline constexpr std::uint64_t kUnlockTimeoutNs = 60'000'000'000ull;
+inline constexpr std::size_t kHistory = 8;
+
+// CiA 301 emergency error code class of a fault (bits 0-15 of a 0x1003 entry and of EMCY).
+constexpr std::uint16_t emcy_code(Fault f) {
+  const auto n = static_cast<std::uint16_t>(f);
+  if (n == 0) return 0x0000;
+  if (n < 200) return 0x5000;  // device hardware: the force sensor
+  if (n < 400) return 0xFF00;  // device specific: RSI link, force control
+  if (n < 500) return 0x6300;  // software: data set
+  switch (f) {
+    case Fault::CanBusOff: return 0x8140;
+    case Fault::CanErrorPassive: return 0x8120;
+    case Fault::CanRxOverflow: return 0x8110;
+    default: return 0x6100;  // internal software: loop overrun, watchdog
+  }
+}
+
+// Error register bits for a fault (0x1001): bit 0 generic, bit 4 communication, bit 7 manufacturer.
+constexpr std::uint8_t error_register_bits(Fault f) {
+  const auto n = static_cast<std::uint16_t>(f);
+  if (n == 0) return 0;
+  const bool comm = (n >= 200 && n < 300) || f == Fault::CanBusOff || f == Fault::CanErrorPassive || f == Fault::CanRxOverflow;
+  return static_cast<std::uint8_t>(0x01u | (comm ? 0x10u : 0x80u));
+}
+
+// A device row's constant value from its EDS default ("0x..", decimal, "$NODEID+0x..").
+constexpr std::int64_t eval_default(std::string_view s, std::uint8_t node) {
+  std::int64_t base = 0;
+  if (s.substr(0, 8) == "$NODEID+") {
+    base = node;
+    s.remove_prefix(8);
+  }
+  std::int64_t v = 0;
+  if (s.substr(0, 2) == "0x" || s.substr(0, 2) == "0X") {
+    for (char c : s.substr(2)) v = v * 16 + (c <= '9' ? c - '0' : (c | 0x20) - 'a' + 10);
+  } else {
+    for (char c : s) v = v * 10 + (c - '0');
+  }
+  return base + v;
+}
+
+template <hal::CanPort Port, hal::ParamStore Store, CellLink Cell>
+class ParamNode {
+ public:
+  ParamNode(Port& port, Store& store, Cell& cell) : port_(port), store_(store), cell_(cell) {}
+
+  // Power-on / NMT reset node: loads the stored set (defaults and StoreCorrupt when it is
+  // unreadable or invalid; plain defaults when the store is empty), then resets communication.
+  void boot(std::uint64_t now_ns) {
+    const std::int32_t n = store_.load(std::span<std::uint8_t>(record_));
+    if (n > 0) {
+      last_load_ = decode_record(std::span<const std::uint8_t>(record_.data(), static_cast<std::size_t>(n)), active_);
+    } else {
+      active_ = default_param_set();
+      last_load_ = LoadResult{};
+      last_load_.status = n == 0 ? RecordStatus::Empty : RecordStatus::Truncated;
+    }
+    store_corrupt_ = n < 0 || (last_load_.status != RecordStatus::Ok && last_load_.status != RecordStatus::Empty);
+    seq_ = last_load_.seq;
+    ++generation_;
+    if (store_corrupt_) note_fault(Fault::StoreCorrupt);
+    reset_communication(now_ns);
+  }
+
+  // Offers one received frame; true when it was addressed to this node (NMT or SDO request).
+  bool handle_frame(const hal::CanFrame& f, std::uint64_t now_ns) {
+    now_ns_ = now_ns;
+    if (f.extended) return false;
+    if (f.id == canopen::kNmtCobId) {
+      const canopen::NmtEvent ev = nmt_.handle(f);
+      if (ev == canopen::NmtEvent::StateChanged) unlocked_ = false;
+      if (ev == canopen::NmtEvent::ResetNode) request_reset(true);
+      if (ev == canopen::NmtEvent::ResetCommunication) request_reset(false);
+      return true;
+    }
+    if (f.id == sdo_.rx_cob_id()) {
+      if (nmt_.state() == canopen::NmtState::Stopped) return true;  // no SDO while stopped
+      hal::CanFrame tx;
+      if (sdo_.handle(f, *this, now_ns, tx)) send(tx);
+      return true;
+    }
+    return false;
+  }
+
+  // Timers: SDO timeout, deferred resets, heartbeat, TPDOs, EMCY for new faults.
+  void tick(std::uint64_t now_ns) {
+    now_ns_ = now_ns;
+    const CellStatus st = cell_.status();
+    if (pending_reset_ != Reset::None && !st.correcting) {
+      const bool node = pending_reset_ == Reset::Node;
+      pending_reset_ = Reset::None;
+      if (node) boot(now_ns);
+      else reset_communication(now_ns);
+    }
+    hal::CanFrame tx;
+    if (sdo_.poll(now_ns, tx)) send(tx);
+    watch_faults(st);
+    if (nmt_.poll_heartbeat(now_ns, active_.canopen.heartbeat_ms, tx)) send(tx);
+    if (nmt_.state() == canopen::NmtState::Operational) {
+      if (due(next_tpdo1_, active_.canopen.tpdo1_period_ms, now_ns)) send(tpdo1(st));
+      if (due(next_tpdo2_, active_.canopen.tpdo2_period_ms, now_ns)) send(tpdo2(st));
+    }
+  }
+
+  // Convenience for a node that owns its port: drains it (bounded), then tick().
+  void poll(std::uint64_t now_ns) {
+    hal::CanFrame f;
+    for (int k = 0; k < 32 && port_.receive(f) == hal::IoResult::Ok; ++k) handle_frame(f, now_ns);
+    tick(now_ns);
+  }
+
+  // Acceptance filters for NMT and this node's SDO requests.
+  std::array<hal::CanFilter, 2> filters() const {
+    return {hal::CanFilter{canopen::kNmtCobId, 0x7FF}, hal::CanFilter{sdo_.rx_cob_id(), 0x7FF}};
+  }
+
+  const ParamSet& params() const { return active_; }
+  std::uint32_t generation() const { return generation_; }  // changes whenever params() changed
+  bool store_corrupt() const { return store_corrupt_; }
+  const LoadResult& last_load() const { return last_load_; }
+  canopen::NmtState nmt_state() const { return nmt_.state(); }
+  std::uint8_t node_id() const { return node_; }
+  std::uint8_t error_register() const {
+    const CellStatus st = cell_.status();
+    return static_cast<std::uint8_t>(error_register_bits(st.latched) |
+                                     (store_corrupt_ ? error_register_bits(Fault::StoreCorrupt) : 0u));
+  }
+  Fault last_refusal() const { return last_refusal_; }
+  std::uint32_t refused_writes() const { return refused_; }
+  std::uint32_t store_failures() const { return store_failures_; }
+
+  // ---- canopen::ObjectDictionary ----
+  canopen::ObjectInfo info(std::uint16_t index, std::uint8_t sub) const {
+    if (sub == 0 && implicit_sub0(index)) return {canopen::Abort::None, 1, true, false};
+    const ParamDef* row = find_row(index, sub);
+    if (row == nullptr) return {index_exists(index) ? canopen::Abort::NoSubIndex : canopen::Abort::NoObject};
+    const auto size = row->type == PType::Str ? static_cast<std::uint32_t>(row->device_default.size()) : type_size(row->type);
+    return {canopen::Abort::None, size, row->access != Access::Wo, row->access != Access::Ro};
+  }
+
+  canopen::Abort read(std::uint16_t index, std::uint8_t sub, std::span<std::uint8_t> out) const {
+    if (sub == 0 && implicit_sub0(index)) {
+      out[0] = highest_sub(index);
+      return canopen::Abort::None;
+    }
+    std::uint8_t e = 0;
+    const ParamDef* row = find_row(index, sub, &e);
+    if (row == nullptr) return canopen::Abort::NoObject;
+    if (row->source == Source::Config) return read_config(active_, *row, e, out);
+    if (row->type == PType::Str) {
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<std::uint8_t>(row->device_default[i]);
+      return canopen::Abort::None;
+    }
+    encode_value(row->type, device_value(*row, e), out);
+    return canopen::Abort::None;
+  }
+
+  canopen::Abort write(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> in) {
+    std::uint8_t e = 0;
+    const ParamDef* row = find_row(index, sub, &e);
+    if (row == nullptr) return canopen::Abort::NoObject;
+    if (row->access == Access::Ro) return canopen::Abort::ReadOnly;
+    const CellStatus st = cell_.status();
+    if (row->source == Source::Config) {
+      if (!writes_allowed()) return refuse(canopen::Abort::CannotStore, Fault::ParameterLocked);
+      if (st.correcting && !row->live) return refuse(canopen::Abort::DeviceState, Fault::ParameterLocked);
+      const WriteResult r = write_config(active_, scratch_, *row, e, in);
+      if (r.abort != canopen::Abort::None) return refuse(r.abort, r.fault);
+      ++generation_;
+      unlock_deadline_ns_ = now_ns_ + kUnlockTimeoutNs;
+      return canopen::Abort::None;
+    }
+    return device_write(*row, decode_value(row->type, in), st);
+  }
+
+ private:
+  enum class Reset : std::uint8_t { None, Node, Communication };
+
+  void send(const hal::CanFrame& f) {
+    if (port_.send(f) != hal::IoResult::Ok) ++tx_drops_;
+  }
+
+  canopen::Abort refuse(canopen::Abort a, Fault f) {
+    ++refused_;
+    last_refusal_ = f;
+    return a;
+  }
+
+  bool writes_allowed() const {
+    if (nmt_.state() == canopen::NmtState::PreOperational) return true;
+    return unlocked_ && now_ns_ < unlock_deadline_ns_;
+  }
+
+  void request_reset(bool node) {
+    unlocked_ = false;
+    const Reset r = node ? Reset::Node : Reset::Communication;
+    if (pending_reset_ != Reset::Node) pending_reset_ = r;
+    // Never reset under a moving robot: ask the cell to retract first; tick() resets once it stopped.
+    if (cell_.status().correcting) (void)cell_.command(app::Command{app::CommandKind::Retract, {}});
+  }
+
+  void reset_communication(std::uint64_t now_ns) {
+    node_ = active_.canopen.node_id;
+    sdo_.set_node(node_);
+    nmt_.set_node(node_);
+    nmt_.boot(now_ns);
+    unlocked_ = false;
+    next_tpdo1_ = next_tpdo2_ = now_ns;
+  }
+
+  static bool due(std::uint64_t& next, std::uint16_t period_ms, std::uint64_t now) {
+    if (period_ms == 0 || now < next) return false;
+    next += std::uint64_t{period_ms} * 1000000u;
+    if (next <= now) next = now + std::uint64_t{period_ms} * 1000000u;
+    return true;
+  }
+
+  hal::CanFrame tpdo1(const CellStatus& st) const {
+    hal::CanFrame f;
+    f.id = kTpdo1Base + node_;
+    f.dlc = 8;
+    canopen::put_le(std::span<std::uint8_t>(f.data.data(), 4), static_cast<std::uint32_t>(st.force_n.raw()));
+    canopen::put_le(std::span<std::uint8_t>(f.data.data() + 4, 4), static_cast<std::uint32_t>(st.correction_mm.raw()));
+    return f;
+  }
+  hal::CanFrame tpdo2(const CellStatus& st) const {
+    hal::CanFrame f;
+    f.id = kTpdo2Base + node_;
+    f.dlc = 8;
+    f.data[0] = static_cast<std::uint8_t>(st.state);
+    f.data[1] = error_register();
+    canopen::put_le(std::span<std::uint8_t>(f.data.data() + 2, 2), static_cast<std::uint16_t>(st.latched));
+    canopen::put_le(std::span<std::uint8_t>(f.data.data() + 4, 2), st.loop_us);
+    canopen::put_le(std::span<std::uint8_t>(f.data.data() + 6, 2), st.loop_max_us);
+    return f;
+  }
+
+  // New fault occurrences (counter rises) -> history + EMCY; a cleared latch -> EMCY error reset.
+  void watch_faults(const CellStatus& st) {
+    if (st.faults != nullptr) {
+      for (std::size_t k = 0; k < kFaultTable.size(); ++k) {
+        const std::uint32_t c = st.faults->count(kFaultTable[k].code);
+        if (c != seen_counts_[k]) {
+          // Counted faults recur by design (a dropped frame): record only their first occurrence
+          // since boot; latching ones every time.
+          const bool first = seen_counts_[k] == 0;
+          seen_counts_[k] = c;
+          if (first || kFaultTable[k].reaction != Reaction::Count) note_fault(kFaultTable[k].code);
+        }
+      }
+    }
+    if (latched_seen_ != Fault::None && st.latched == Fault::None) emcy(Fault::None);
+    latched_seen_ = st.latched;
+  }
+
+  void note_fault(Fault f) {
+    for (std::size_t k = kHistory - 1; k > 0; --k) history_[k] = history_[k - 1];
+    history_[0] = (std::uint32_t{static_cast<std::uint16_t>(f)} << 16) | emcy_code(f);
+    if (history_count_ < kHistory) ++history_count_;
+    emcy(f);
+  }
+
+  // EMCY: [error code LE, error register, fault number LE, 0, 0, 0]. Sent when pre-operational or
+  // operational (CiA 301 §7.2.7); queued faults before boot are recorded but not sent.
+  void emcy(Fault f) {
+    const auto s = nmt_.state();
+    if (s != canopen::NmtState::PreOperational && s != canopen::NmtState::Operational) return;
+    hal::CanFrame tx;
+    tx.id = kEmcyBase + node_;
+    tx.dlc = 8;
+    canopen::put_le(std::span<std::uint8_t>(tx.data.data(), 2), emcy_code(f));
+    tx.data[2] = error_register();
+    canopen::put_le(std::span<std::uint8_t>(tx.data.data() + 3, 2), static_cast<std::uint16_t>(f));
+    send(tx);
+  }
+
+  std::int64_t device_value(const ParamDef& row, std::uint8_t e) const {
+    const CellStatus st = cell_.status();
+    switch (row.index) {
+      case 0x1001: return error_register();
+      case 0x1003: return row.sub == 0 ? static_cast<std::int64_t>(history_count_) : (e < history_count_ ? history_[e] : 0);
+      case 0x3000: return st.force_n.raw();
+      case 0x3001: return st.correction_mm.raw();
+      case 0x3002: return static_cast<std::int64_t>(st.state);
+      case 0x3003: return static_cast<std::int64_t>(st.latched);
+      case 0x3004: return st.loop_us;
+      case 0x3005: return st.loop_max_us;
+      case 0x3006: return st.overruns;
+      case 0x3007: return st.f_ref_now_n.raw();
+      case 0x3008: return static_cast<std::int64_t>(last_refusal_);
+      default: return eval_default(row.device_default, node_);  // constants: identity, COB-IDs, mappings
+    }
+  }
+
+  canopen::Abort device_write(const ParamDef& row, std::int64_t v, const CellStatus& st) {
+    if (v > row.max) return canopen::Abort::ValueTooHigh;
+    if (v < row.min) return canopen::Abort::ValueTooLow;
+    switch (row.index) {
+      case 0x1003:  // only "write 0 to sub 0" exists (min = max = 0)
+        history_count_ = 0;
+        return canopen::Abort::None;
+      case 0x1010:
+      case 0x1011: {
+        if (static_cast<std::uint32_t>(v) != (row.index == 0x1010 ? kSaveSignature : kLoadSignature))
+          return canopen::Abort::CannotStore;  // CiA 301: wrong signature -> 0x08000020
+        if (!writes_allowed()) return refuse(canopen::Abort::CannotStore, Fault::ParameterLocked);
+        if (st.correcting) return refuse(canopen::Abort::DeviceState, Fault::ParameterLocked);
+        const ParamSet& what = row.index == 0x1010 ? active_ : default_set_;
+        const std::size_t n = encode_record(what, seq_ + 1, std::span<std::uint8_t>(record_));
+        if (n == 0 || store_.save(std::span<const std::uint8_t>(record_.data(), n)) != hal::IoResult::Ok) {
+          ++store_failures_;
+          note_fault(Fault::StoreWriteFailed);
+          return canopen::Abort::HardwareError;
+        }
+        ++seq_;
+        store_corrupt_ = false;
+        return canopen::Abort::None;
+      }
+      case 0x2000:
+        unlocked_ = static_cast<std::uint32_t>(v) == kUnlockSignature;
+        unlock_deadline_ns_ = now_ns_ + kUnlockTimeoutNs;
+        return canopen::Abort::None;
+      default: break;
+    }
+    app::CommandKind k = app::CommandKind::None;
+    switch (row.index) {
+      case 0x2010: k = app::CommandKind::Enable; break;
+      case 0x2011: k = app::CommandKind::Approach; break;
+      case 0x2012: k = app::CommandKind::Retract; break;
+      case 0x2013: k = app::CommandKind::Reset; break;
+      case 0x2014: k = app::CommandKind::Tare; break;
+      default: return canopen::Abort::UnsupportedAccess;
+    }
+    const app::Command cmd{k, fx::q16::from_int(static_cast<std::int32_t>(v))};
+    return cell_.command(cmd) ? canopen::Abort::None : canopen::Abort::DeviceState;
+  }
+
+  Port& port_;
+  Store& store_;
+  Cell& cell_;
+  ParamSet active_ = default_param_set();
+  ParamSet scratch_{};
+  static constexpr ParamSet default_set_ = default_param_set();
+  canopen::SdoServer sdo_{};
+  canopen::Nmt nmt_{};
+  std::uint8_t node_ = 0;
+  std::uint64_t now_ns_ = 0;
+  std::uint32_t generation_ = 0;
+  std::uint32_t seq_ = 0;
+  LoadResult last_load_{};
+  bool store_corrupt_ = false;
+  bool unlocked_ = false;
+  std::uint64_t unlock_deadline_ns_ = 0;
+  Reset pending_reset_ = Reset::None;
+  std::uint64_t next_tpdo1_ = 0, next_tpdo2_ = 0;
+  std::array<std::uint32_t, kHistory> history_{};
+  std::size_t history_count_ = 0;
+  std::array<std::uint32_t, kFaultTable.size()> seen_counts_{};
+  Fault latched_seen_ = Fault::None;
+  Fault last_refusal_ = Fault::None;
+  std::uint32_t refused_ = 0, store_failures_ = 0, tx_drops_ = 0;
+  std::array<std::uint8_t, kMaxRecord> record_{};
+};
+
+}  // namespace bf::params

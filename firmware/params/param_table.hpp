@@ -1,0 +1,409 @@
+// THE parameter table: the single source of truth for every configurable value of the cell.
+// The firmware object dictionary (param_dictionary.hpp), the host tool (`beltforce param`), the
+// generated docs/parameters.md and the generated EDS docs/beltforce.eds all read these rows.
+// Defaults are never written here: a Config row's default is its getter applied to
+// default_param_set(), i.e. to the default config objects (control::default_fuzzy_pid_config()...).
+//
+// A row is one CANopen entry (count == 0: the value at `sub`) or an array of `count` entries at
+// sub-indices sub .. sub+count-1 (the element index passed to get/set is 0-based). An object whose
+// rows start above sub-index 0 gets an implicit sub-index 0 "highest sub-index supported"
+// (UNSIGNED8, ro), as CiA 301 requires of ARRAY and RECORD objects.
+//
+// Indices never change meaning once released (stored sets and EDS files refer to them); retired
+// ones stay reserved. Ranges: 0x1000-0x1FFF CiA 301 communication profile, 0x2000 access and
+// commands, 0x21xx controller, 0x22xx cell, 0x23xx gravity compensation / belt frame, 0x24xx
+// force sensor, 0x25xx RSI link (reserved until those configs join CellConfig), 0x2Fxx this node's
+// CANopen settings, 0x30xx telemetry (read-only, mapped into the TPDOs).
+//
+// Writes: a setter stores one value into a candidate copy of the set (returning Invalid or
+// Incompatible when the single value already cannot be right); the whole candidate is then
+// cross-checked (param_rules.hpp) before it replaces the active set.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "firmware/params/param_set.hpp"
+#include "firmware/params/param_types.hpp"
+
+namespace bf::params {
+
+using Getter = std::int64_t (*)(const ParamSet& p, std::uint8_t i);
+using Setter = Check (*)(ParamSet& p, std::uint8_t i, std::int64_t v);
+
+struct ParamDef {
+  std::uint16_t index;
+  std::uint8_t sub;
+  std::uint8_t count;  // 0: single value at sub; n: array of n values at sub .. sub+n-1
+  PType type;
+  Access access;
+  Source source;
+  bool live;           // may be written while the cell is correcting (APPROACH, FORCE, RETRACT)
+  std::int64_t min, max;  // accepted range in stored units (Q16: raw, i.e. value * 65536)
+  std::string_view name, unit, description;
+  Getter get;          // Config rows only
+  Setter set;          // Config rows with write access only
+  std::string_view device_default{};  // Device rows: EDS DefaultValue (may use $NODEID)
+};
+
+namespace detail {
+constexpr std::int64_t q(long double v) { return static_cast<std::int64_t>(v * 65536.0L + (v >= 0 ? 0.5L : -0.5L)); }
+// One base point of an axis. When the new points are not strictly increasing the point is still
+// stored but the axis's reciprocal gaps are left stale: control::valid() then refuses the whole
+// set (a write answers "parameter incompatibility"), while a stored set loaded point by point
+// passes through such intermediate states and is consistent again after its last point.
+constexpr Check axis_point(control::FuzzyAxis& a, std::uint8_t i, std::int64_t v) {
+  auto pts = a.points;
+  pts[i] = fx::q16::from_raw(static_cast<std::int32_t>(v));
+  if (!a.set_points(pts)) a.points = pts;
+  return Check::Ok;
+}
+constexpr std::uint8_t selection_mask(const app::CellConfig& c) {
+  std::uint8_t m = 0;
+  for (std::size_t k = 0; k < app::kAxes; ++k)
+    if (c.selection[k] != 0) m = static_cast<std::uint8_t>(m | (1u << k));
+  return m;
+}
+}  // namespace detail
+
+// Binding helpers: each names the field once (as an expression of `p` and the element index `i`)
+// and expands to the getter and the setter. Macros only because a lambda cannot be generated from
+// a field path otherwise; they are #undef'd at the end of this header.
+#define BF_Q16(expr)                                                                              \
+  [](const ParamSet& p, std::uint8_t i) -> std::int64_t { (void)i; return (expr).raw(); },        \
+  [](ParamSet& p, std::uint8_t i, std::int64_t v) -> Check {                                      \
+    (void)i; (expr) = fx::q16::from_raw(static_cast<std::int32_t>(v)); return Check::Ok; }
+#define BF_INT(expr, T)                                                                           \
+  [](const ParamSet& p, std::uint8_t i) -> std::int64_t { (void)i; return static_cast<std::int64_t>(expr); }, \
+  [](ParamSet& p, std::uint8_t i, std::int64_t v) -> Check { (void)i; (expr) = static_cast<T>(v); return Check::Ok; }
+#define BF_AXIS(axis)                                                                             \
+  [](const ParamSet& p, std::uint8_t i) -> std::int64_t { return (axis).points[i].raw(); },       \
+  [](ParamSet& p, std::uint8_t i, std::int64_t v) -> Check { return detail::axis_point((axis), i, v); }
+#define BF_RULES(out)                                                                             \
+  [](const ParamSet& p, std::uint8_t i) -> std::int64_t { return (out).rules[i / 7u][i % 7u]; },  \
+  [](ParamSet& p, std::uint8_t i, std::int64_t v) -> Check {                                      \
+    (out).rules[i / 7u][i % 7u] = static_cast<std::int8_t>(v); return Check::Ok; }
+
+using detail::q;
+inline constexpr std::int64_t kQMax = 32767LL * 65536;  // largest whole-number Q16 bound used
+
+// clang-format off
+inline constexpr ParamDef kParamRows[] = {
+  // ---- CiA 301 communication profile ----
+  {0x1000, 0, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "device_type", "",
+   "CiA 301 device type: 0, no standard device profile", nullptr, nullptr, "0x00000000"},
+  {0x1001, 0, 0, PType::U8, Access::Ro, Source::Device, false, 0, 0xFF, "error_register", "bits",
+   "CiA 301 error register: bit 0 generic (a latched fault or a corrupt store), bit 4 communication (RSI, CAN), bit 7 manufacturer (sensor, control, parameters)",
+   nullptr, nullptr, "0"},
+  {0x1003, 0, 0, PType::U8, Access::Rw, Source::Device, false, 0, 0, "fault_history.count", "",
+   "number of entries in the fault history; write 0 to clear it", nullptr, nullptr, "0"},
+  {0x1003, 1, 8, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "fault_history", "",
+   "pre-defined error field, newest first: bits 0-15 CiA 301 error code class, bits 16-31 the stable beltforce fault number (faults.hpp)",
+   nullptr, nullptr, "0"},
+  {0x1008, 0, 0, PType::Str, Access::Ro, Source::Device, false, 0, 0, "device_name", "", "manufacturer device name",
+   nullptr, nullptr, "beltforce"},
+  {0x1009, 0, 0, PType::Str, Access::Ro, Source::Device, false, 0, 0, "hardware_version", "", "manufacturer hardware version (the board)",
+   nullptr, nullptr, "generic"},
+  {0x100A, 0, 0, PType::Str, Access::Ro, Source::Device, false, 0, 0, "software_version", "", "manufacturer software version",
+   nullptr, nullptr, "0.1.0"},
+  {0x1010, 1, 0, PType::U32, Access::Rw, Source::Device, false, 0, 0xFFFFFFFF, "store.all", "",
+   "write the signature 0x65766173 (\"save\") to store the active set; reads 1 (saves on command)", nullptr, nullptr, "0x00000001"},
+  {0x1011, 1, 0, PType::U32, Access::Rw, Source::Device, false, 0, 0xFFFFFFFF, "restore.all", "",
+   "write the signature 0x64616F6C (\"load\") to store the defaults; they take effect at the next NMT reset node", nullptr, nullptr, "0x00000001"},
+  {0x1017, 0, 0, PType::U16, Access::Rw, Source::Config, true, 0, 60000, "canopen.heartbeat_ms", "ms",
+   "producer heartbeat time, 0 = off", BF_INT(p.canopen.heartbeat_ms, std::uint16_t)},
+  {0x1018, 1, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "identity.vendor_id", "",
+   "CiA vendor ID: 0, none assigned to this open-source project", nullptr, nullptr, "0x00000000"},
+  {0x1018, 2, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "identity.product_code", "",
+   "product code (\"BF\" 0x0001)", nullptr, nullptr, "0x42460001"},
+  {0x1018, 3, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "identity.revision", "",
+   "revision: major << 16 | minor (parameter layout version in the minor)", nullptr, nullptr, "0x00000002"},
+  {0x1018, 4, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "identity.serial", "",
+   "serial number (board specific, 0 when the board has none)", nullptr, nullptr, "0x00000000"},
+  {0x1800, 1, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo1.cob_id", "",
+   "TPDO1 COB-ID: 0x180 + node ID (RTR not allowed)", nullptr, nullptr, "$NODEID+0x40000180"},
+  {0x1800, 2, 0, PType::U8, Access::Ro, Source::Device, false, 0, 0xFF, "tpdo1.transmission_type", "",
+   "254: event-driven, sent every event time while operational", nullptr, nullptr, "254"},
+  {0x1800, 5, 0, PType::U16, Access::Rw, Source::Config, true, 0, 60000, "tpdo1.event_time_ms", "ms",
+   "TPDO1 (force, correction) period, 0 = off", BF_INT(p.canopen.tpdo1_period_ms, std::uint16_t)},
+  {0x1801, 1, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo2.cob_id", "",
+   "TPDO2 COB-ID: 0x280 + node ID (RTR not allowed)", nullptr, nullptr, "$NODEID+0x40000280"},
+  {0x1801, 2, 0, PType::U8, Access::Ro, Source::Device, false, 0, 0xFF, "tpdo2.transmission_type", "",
+   "254: event-driven, sent every event time while operational", nullptr, nullptr, "254"},
+  {0x1801, 5, 0, PType::U16, Access::Rw, Source::Config, true, 0, 60000, "tpdo2.event_time_ms", "ms",
+   "TPDO2 (state, fault, loop timing) period, 0 = off", BF_INT(p.canopen.tpdo2_period_ms, std::uint16_t)},
+  {0x1A00, 1, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo1.map1", "", "TPDO1 bytes 0-3: 0x3000 force", nullptr, nullptr, "0x30000020"},
+  {0x1A00, 2, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo1.map2", "", "TPDO1 bytes 4-7: 0x3001 correction", nullptr, nullptr, "0x30010020"},
+  {0x1A01, 1, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo2.map1", "", "TPDO2 byte 0: 0x3002 cell state", nullptr, nullptr, "0x30020008"},
+  {0x1A01, 2, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo2.map2", "", "TPDO2 byte 1: 0x1001 error register", nullptr, nullptr, "0x10010008"},
+  {0x1A01, 3, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo2.map3", "", "TPDO2 bytes 2-3: 0x3003 latched fault", nullptr, nullptr, "0x30030010"},
+  {0x1A01, 4, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo2.map4", "", "TPDO2 bytes 4-5: 0x3004 loop time", nullptr, nullptr, "0x30040010"},
+  {0x1A01, 5, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "tpdo2.map5", "", "TPDO2 bytes 6-7: 0x3005 longest loop time", nullptr, nullptr, "0x30050010"},
+
+  // ---- access and commands ----
+  {0x2000, 0, 0, PType::U32, Access::Wo, Source::Device, false, 0, 0xFFFFFFFF, "access.unlock", "",
+   "write 0x6B6C6E75 (\"unlk\") to allow parameter writes while operational (until any NMT state change, reset or 60 s without a write); any other value locks again",
+   nullptr, nullptr, "0"},
+  {0x2010, 0, 0, PType::U8, Access::Wo, Source::Device, false, 0, 1, "cmd.enable", "", "1: allow corrections, 0: disable", nullptr, nullptr, "0"},
+  {0x2011, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.approach", "", "write 1: IDLE -> APPROACH (cell enabled)", nullptr, nullptr, "0"},
+  {0x2012, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.retract", "", "write 1: APPROACH / FORCE -> RETRACT", nullptr, nullptr, "0"},
+  {0x2013, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.reset", "", "write 1: FAULT -> IDLE once the fault motion has ended", nullptr, nullptr, "0"},
+  {0x2014, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.tare", "", "write 1: capture the sensor bias (IDLE, out of contact)", nullptr, nullptr, "0"},
+
+  // ---- controller: dual fuzzy PID (firmware/control) ----
+  {0x2100, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(-10), q(10), "control.kp0", "mm/N",
+   "base proportional gain Kp0 (gain changes are bumpless: the integral stores Ki*e, not e)", BF_Q16(p.cell.pid.base.kp)},
+  {0x2101, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(-10), q(10), "control.ki0", "mm/(N*s)",
+   "base integral gain Ki0", BF_Q16(p.cell.pid.base.ki)},
+  {0x2102, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(-10), q(10), "control.kd0", "mm/N",
+   "base derivative gain Kd0 (derivative on the measurement)", BF_Q16(p.cell.pid.base.kd)},
+  {0x2103, 0, 0, PType::U8, Access::Rw, Source::Config, false, 0, 2, "control.mode", "",
+   "0 fixed-gain PID, 1 fuzzy PID (FC1), 2 dual fuzzy PID (FC1 + FC2)", BF_INT(p.cell.pid.mode, control::TuningMode)},
+  {0x2104, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "control.delta_on_n", "N",
+   "FC2 switches on when |e| >= delta_on (eq. 13)", BF_Q16(p.cell.pid.delta_on)},
+  {0x2105, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "control.delta_off_n", "N",
+   "FC2 switches off when |e| < delta_off (hysteresis; delta_off < delta_on)", BF_Q16(p.cell.pid.delta_off)},
+  {0x2106, 1, 3, PType::Q16, Access::Rw, Source::Config, false, q(-10), q(10), "control.gain_min", "mm/N, mm/(N*s), mm/N",
+   "lower clamp of the scheduled Kp, Ki, Kd", BF_Q16(i == 0 ? p.cell.pid.gain_min.kp : i == 1 ? p.cell.pid.gain_min.ki : p.cell.pid.gain_min.kd)},
+  {0x2107, 1, 3, PType::Q16, Access::Rw, Source::Config, false, q(-10), q(10), "control.gain_max", "mm/N, mm/(N*s), mm/N",
+   "upper clamp of the scheduled Kp, Ki, Kd (checked against eq. 21)", BF_Q16(i == 0 ? p.cell.pid.gain_max.kp : i == 1 ? p.cell.pid.gain_max.ki : p.cell.pid.gain_max.kd)},
+  {0x2108, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(10), "control.i_limit_mm", "mm",
+   "integral term limit |I| (per-cycle correction)", BF_Q16(p.cell.pid.i_limit)},
+  {0x2110, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-1000), q(1000), "fc1.e.points", "N",
+   "FC1 e domain: base points (term peaks) NB..PB, strictly increasing", BF_AXIS(p.cell.pid.fc1_e)},
+  {0x2111, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-1000), q(1000), "fc1.ec.points", "N/cycle",
+   "FC1 ec domain: base points NB..PB, strictly increasing", BF_AXIS(p.cell.pid.fc1_ec)},
+  {0x2112, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-1000), q(1000), "fc2.e.points", "N",
+   "FC2 e domain: base points NB..PB, strictly increasing", BF_AXIS(p.cell.pid.fc2_e)},
+  {0x2113, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-1000), q(1000), "fc2.ec.points", "N/cycle",
+   "FC2 ec domain: base points NB..PB, strictly increasing", BF_AXIS(p.cell.pid.fc2_ec)},
+  {0x2120, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-10), q(10), "fc1.dkp.outputs", "mm/N",
+   "FC1 dKp output singletons NB..PB", BF_Q16(p.cell.pid.dkp.singletons[i])},
+  {0x2121, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-10), q(10), "fc1.dki.outputs", "mm/(N*s)",
+   "FC1 dKi output singletons NB..PB", BF_Q16(p.cell.pid.dki.singletons[i])},
+  {0x2122, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(-10), q(10), "fc1.dkd.outputs", "mm/N",
+   "FC1 dKd output singletons NB..PB", BF_Q16(p.cell.pid.dkd.singletons[i])},
+  {0x2123, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(0), q(10), "fc2.lambda_p.outputs", "1",
+   "FC2 lambda_p output singletons NB..PB", BF_Q16(p.cell.pid.lambda_p.singletons[i])},
+  {0x2124, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(0), q(10), "fc2.lambda_d.outputs", "1",
+   "FC2 lambda_d output singletons NB..PB", BF_Q16(p.cell.pid.lambda_d.singletons[i])},
+  {0x2130, 1, 49, PType::U8, Access::Rw, Source::Config, false, 0, 6, "fc1.dkp.rules", "term",
+   "Table 1 dKp rule base, row-major: entry 7*e_term + ec_term names the output term (0 NB .. 6 PB)", BF_RULES(p.cell.pid.dkp)},
+  {0x2131, 1, 49, PType::U8, Access::Rw, Source::Config, false, 0, 6, "fc1.dki.rules", "term",
+   "Table 1 dKi rule base, row-major (7*e_term + ec_term)", BF_RULES(p.cell.pid.dki)},
+  {0x2132, 1, 49, PType::U8, Access::Rw, Source::Config, false, 0, 6, "fc1.dkd.rules", "term",
+   "Table 1 dKd rule base, row-major (7*e_term + ec_term)", BF_RULES(p.cell.pid.dkd)},
+  {0x2133, 1, 49, PType::U8, Access::Rw, Source::Config, false, 0, 6, "fc2.lambda_p.rules", "term",
+   "Table 2 lambda_p rule base, row-major (7*e_term + ec_term)", BF_RULES(p.cell.pid.lambda_p)},
+  {0x2134, 1, 49, PType::U8, Access::Rw, Source::Config, false, 0, 6, "fc2.lambda_d.rules", "term",
+   "Table 2 lambda_d rule base, row-major (7*e_term + ec_term)", BF_RULES(p.cell.pid.lambda_d)},
+  {0x2140, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "speed.enabled", "",
+   "speed gain loop (eq. 12) on; off: lambda_v = 1", BF_INT(p.cell.speed_gain.enabled, bool)},
+  {0x2141, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0.001), q(1000), "speed.v_base_mm_s", "mm/s",
+   "nominal correction speed along the belt normal", BF_Q16(p.cell.speed_gain.v_base_mm_s)},
+  {0x2142, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "speed.abs_e.points", "N",
+   "lambda_v map |e| domain: base points, first 0, strictly increasing", BF_AXIS(p.cell.speed_gain.abs_e)},
+  {0x2143, 1, 7, PType::Q16, Access::Rw, Source::Config, false, q(1), q(10), "speed.lambda_v", "1",
+   "lambda_v singletons for the |e| terms", BF_Q16(p.cell.speed_gain.lambda_v[i])},
+
+  // ---- cell (firmware/app) ----
+  {0x2200, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(0), q(1000), "cell.f_ref_n", "N",
+   "reference contact force F_rc; live: the cell ramps to a new value at f_ref_ramp", BF_Q16(p.cell.f_ref_n)},
+  {0x2201, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(0.001), q(10000), "cell.f_ref_ramp_n_per_s", "N/s",
+   "rate at which the reference is reached and changed", BF_Q16(p.cell.f_ref_ramp_n_per_s)},
+  {0x2202, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "cell.working_range_min_n", "N",
+   "lowest accepted F_ref", BF_Q16(p.cell.working_range_min_n)},
+  {0x2203, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "cell.working_range_max_n", "N",
+   "highest accepted F_ref (below force_limit)", BF_Q16(p.cell.working_range_max_n)},
+  {0x2204, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "cell.contact_threshold_n", "N",
+   "APPROACH -> FORCE when the normal force exceeds this", BF_Q16(p.cell.contact_threshold_n)},
+  {0x2205, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0.001), q(1000), "cell.approach_speed_mm_s", "mm/s",
+   "approach speed toward the belt", BF_Q16(p.cell.approach_speed_mm_s)},
+  {0x2206, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0.001), q(1000), "cell.retract_speed_mm_s", "mm/s",
+   "retract speed away from the belt (also the fault reaction)", BF_Q16(p.cell.retract_speed_mm_s)},
+  {0x2207, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "cell.retract_clear_force_n", "N",
+   "RETRACT ends once the force is below this ...", BF_Q16(p.cell.retract_clear_force_n)},
+  {0x2208, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "cell.retract_clear_distance_mm", "mm",
+   "... and the robot has backed off this far since", BF_Q16(p.cell.retract_clear_distance_mm)},
+  {0x2209, 0, 0, PType::U16, Access::Rw, Source::Config, false, 1, 65535, "cell.contact_lost_cycles", "cycles",
+   "FORCE: below the contact threshold this many cycles counts ContactLost", BF_INT(p.cell.contact_lost_cycles, std::uint16_t)},
+  {0x2210, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(2000), "limits.force_limit_n", "N",
+   "|normal force| above this: ForceAboveLimit (retract)", BF_Q16(p.cell.force_limit_n)},
+  {0x2211, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(100), "limits.max_step_mm", "mm",
+   "per-cycle translation increment limit (each axis)", BF_Q16(p.cell.max_step_mm)},
+  {0x2212, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(100), "limits.max_step_deg", "deg",
+   "per-cycle rotation increment limit (each axis)", BF_Q16(p.cell.max_step_deg)},
+  {0x2213, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "limits.max_total_mm", "mm",
+   "total translation correction (the robot's POSCORR envelope)", BF_Q16(p.cell.max_total_mm)},
+  {0x2214, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(180), "limits.max_total_deg", "deg",
+   "total rotation correction", BF_Q16(p.cell.max_total_deg)},
+  {0x2215, 0, 0, PType::U32, Access::Rw, Source::Config, false, 1, 1000000, "limits.force_max_age_us", "us",
+   "a force sample older than this is not used", BF_INT(p.cell.force_max_age_us, std::uint32_t)},
+  {0x2216, 0, 0, PType::U32, Access::Rw, Source::Config, false, 1, 10000000, "limits.sensor_timeout_us", "us",
+   "no valid sample for this long: SensorTimeout (retract)", BF_INT(p.cell.sensor_timeout_us, std::uint32_t)},
+  {0x2217, 0, 0, PType::U16, Access::Rw, Source::Config, false, 1, 1000, "limits.rsi_missing_limit_cycles", "cycles",
+   "no RSI packet for this many cycles: RsiPacketsMissing", BF_INT(p.cell.rsi_missing_limit_cycles, std::uint16_t)},
+  {0x2218, 0, 0, PType::U16, Access::Rw, Source::Config, false, 0, 65535, "limits.rsi_late_limit", "packets",
+   "robot's Delay counter rising by more than this: RsiLate", BF_INT(p.cell.rsi_late_limit, std::uint16_t)},
+  {0x2219, 0, 0, PType::U32, Access::Rw, Source::Config, false, 1, 100000, "limits.step_budget_us", "us",
+   "one cell step slower than this counts LoopOverrun", BF_INT(p.cell.step_budget_us, std::uint32_t)},
+  {0x2220, 0, 0, PType::U8, Access::Rw, Source::Config, false, 0, 0x3F, "cell.selection_mask", "bits",
+   "selection matrix S = diag(bit 0 X_T .. bit 5 C_T): exactly one of X_T, Y_T, Z_T; the paper: 0x04 (Z_T)",
+   [](const ParamSet& p, std::uint8_t) -> std::int64_t { return detail::selection_mask(p.cell); },
+   [](ParamSet& p, std::uint8_t, std::int64_t v) -> Check {
+     for (std::size_t k = 0; k < app::kAxes; ++k) p.cell.selection[k] = static_cast<std::uint8_t>((v >> k) & 1);
+     return Check::Ok;
+   }},
+  {0x2221, 0, 0, PType::U8, Access::Rw, Source::Config, false, 0, 2, "cell.correction_frame", "",
+   "frame of the robot's RKorr: 0 BASE, 1 TOOL, 2 belt frame", BF_INT(p.cell.correction_frame, app::CorrectionFrame)},
+  {0x2222, 0, 0, PType::U32, Access::Rw, Source::Config, false, 4000, 12000, "cell.cycle_us", "us",
+   "RSI cycle: 4000 (IPO_FAST) or 12000 (IPO); also the controller's tc",
+   [](const ParamSet& p, std::uint8_t) -> std::int64_t { return p.cell.cycle_us; },
+   [](ParamSet& p, std::uint8_t, std::int64_t v) -> Check {
+     if (v != 4000 && v != 12000) return Check::Invalid;
+     p.cell.cycle_us = p.cell.pid.tc_us = p.cell.speed_gain.tc_us = static_cast<std::uint32_t>(v);
+     return Check::Ok;
+   }},
+  {0x2223, 0, 0, PType::I8, Access::Rw, Source::Config, false, -1, 1, "cell.press_direction", "",
+   "+1 or -1: moving this way along the force axis presses harder", 
+   [](const ParamSet& p, std::uint8_t) -> std::int64_t { return p.cell.press_direction; },
+   [](ParamSet& p, std::uint8_t, std::int64_t v) -> Check {
+     if (v == 0) return Check::Invalid;
+     p.cell.press_direction = static_cast<std::int8_t>(v);
+     return Check::Ok;
+   }},
+  {0x2230, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0.001), q(10000), "cell.contact_stiffness_n_per_mm", "N/mm",
+   "contact stiffness L_p of wheel + belt for the eq. 21 stability check of the gains", BF_Q16(p.cell.contact_stiffness_n_per_mm)},
+  {0x2231, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(0.99), "cell.stability_margin", "1",
+   "required margin: K_eff * L_p <= 2 (1 - margin)", BF_Q16(p.cell.stability_margin)},
+
+  // ---- gravity compensation and belt frame (firmware/sensing, eqs. 1-3) ----
+  {0x2300, 1, 6, PType::Q16, Access::Rw, Source::Config, false, q(-10000), q(10000), "gravity.zero", "N (1-3), N*m (4-6)",
+   "S_F_zero: sensor zero drift + preload Fx, Fy, Fz, Tx, Ty, Tz (sensor frame)", BF_Q16(p.cell.gravity.zero[i])},
+  {0x2301, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "gravity.weight_n", "N",
+   "g: weight of everything beyond the sensor", BF_Q16(p.cell.gravity.weight_n)},
+  {0x2302, 1, 3, PType::Q16, Access::Rw, Source::Config, false, q(-1000), q(1000), "gravity.cog_mm", "mm",
+   "(x, y, z): the tool's centre of gravity in the sensor frame", BF_Q16(p.cell.gravity.cog_mm[i])},
+  {0x2303, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(-179.99998), q(180), "gravity.base_tilt_x_deg", "deg",
+   "phi: robot base rotation about X relative to gravity", BF_Q16(p.cell.gravity.base_tilt_x_deg)},
+  {0x2304, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(-90), q(90), "gravity.base_tilt_y_deg", "deg",
+   "varphi: then about Y", BF_Q16(p.cell.gravity.base_tilt_y_deg)},
+  {0x2305, 1, 3, PType::Q16, Access::Rw, Source::Config, false, q(-360), q(360), "gravity.sensor_abc_deg", "deg",
+   "R_fs as KUKA A, B, C: the sensor frame in the flange frame", BF_Q16(p.cell.gravity.sensor_abc_deg[i])},
+  {0x2306, 1, 3, PType::Q16, Access::Rw, Source::Config, false, q(-360), q(360), "belt.abc_deg", "deg",
+   "R1 as KUKA A, B, C: the taught belt frame in the robot base frame", BF_Q16(p.cell.gravity.belt_abc_deg[i])},
+
+  // ---- this node ----
+  {0x2F00, 0, 0, PType::U8, Access::Rw, Source::Config, false, 1, 127, "canopen.node_id", "",
+   "CANopen node ID; takes effect at the next NMT reset (communication) once saved or still active", BF_INT(p.canopen.node_id, std::uint8_t)},
+
+  // ---- telemetry (read-only; TPDO1/TPDO2 carry them) ----
+  {0x3000, 0, 0, PType::Q16, Access::Ro, Source::Device, false, q(-32768), kQMax, "telemetry.force_n", "N",
+   "compensated normal contact force F_n", nullptr, nullptr, "0"},
+  {0x3001, 0, 0, PType::Q16, Access::Ro, Source::Device, false, q(-32768), kQMax, "telemetry.correction_mm", "mm",
+   "accumulated correction along the force axis", nullptr, nullptr, "0"},
+  {0x3002, 0, 0, PType::U8, Access::Ro, Source::Device, false, 0, 4, "telemetry.cell_state", "",
+   "0 IDLE, 1 APPROACH, 2 FORCE, 3 RETRACT, 4 FAULT", nullptr, nullptr, "0"},
+  {0x3003, 0, 0, PType::U16, Access::Ro, Source::Device, false, 0, 65535, "telemetry.fault", "",
+   "latched fault number (faults.hpp), 0 none", nullptr, nullptr, "0"},
+  {0x3004, 0, 0, PType::U16, Access::Ro, Source::Device, false, 0, 65535, "telemetry.loop_us", "us",
+   "duration of the last control step", nullptr, nullptr, "0"},
+  {0x3005, 0, 0, PType::U16, Access::Ro, Source::Device, false, 0, 65535, "telemetry.loop_max_us", "us",
+   "longest control step since boot", nullptr, nullptr, "0"},
+  {0x3006, 0, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "telemetry.overruns", "",
+   "control steps that overran their budget (LoopOverrun count)", nullptr, nullptr, "0"},
+  {0x3007, 0, 0, PType::Q16, Access::Ro, Source::Device, false, q(-32768), kQMax, "telemetry.f_ref_now_n", "N",
+   "ramped reference force in use this cycle", nullptr, nullptr, "0"},
+  {0x3008, 0, 0, PType::U16, Access::Ro, Source::Device, false, 0, 65535, "telemetry.last_refusal", "",
+   "fault number of the last refused parameter write (401 invalid, 304 unstable, 303 reference, 404 locked), 0 none", nullptr, nullptr, "0"},
+};
+// clang-format on
+
+#undef BF_Q16
+#undef BF_INT
+#undef BF_AXIS
+#undef BF_RULES
+
+inline constexpr std::span<const ParamDef> kParamTable{kParamRows};
+
+// Identity constants the device serves (0x1008-0x100A, 0x1018); the same strings go into the EDS.
+inline constexpr std::string_view kDeviceName = "beltforce";
+inline constexpr std::string_view kSoftwareVersion = "0.1.0";
+inline constexpr std::uint32_t kProductCode = 0x42460001;
+inline constexpr std::uint32_t kRevision = 0x00000002;
+
+// Signatures of CiA 301 0x1010 / 0x1011 and our 0x2000 unlock (ASCII, little-endian).
+inline constexpr std::uint32_t kSaveSignature = 0x65766173;     // "save"
+inline constexpr std::uint32_t kLoadSignature = 0x64616F6C;     // "load"
+inline constexpr std::uint32_t kUnlockSignature = 0x6B6C6E75;   // "unlk"
+
+// Finds the row holding (index, sub), or nullptr. *element receives the 0-based array element.
+constexpr const ParamDef* find_row(std::uint16_t index, std::uint8_t sub, std::uint8_t* element = nullptr) {
+  for (const auto& r : kParamTable) {
+    if (r.index != index) continue;
+    const unsigned n = r.count == 0 ? 1u : r.count;
+    if (sub >= r.sub && sub < r.sub + n) {
+      if (element != nullptr) *element = static_cast<std::uint8_t>(sub - r.sub);
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+// Whether any row has this index; and the highest sub-index its rows cover (for the implicit sub 0).
+constexpr bool index_exists(std::uint16_t index) {
+  for (const auto& r : kParamTable)
+    if (r.index == index) return true;
+  return false;
+}
+constexpr std::uint8_t highest_sub(std::uint16_t index) {
+  unsigned h = 0;
+  for (const auto& r : kParamTable)
+    if (r.index == index) {
+      const unsigned last = r.sub + (r.count == 0 ? 0u : r.count - 1u);
+      if (last > h) h = last;
+    }
+  return static_cast<std::uint8_t>(h);
+}
+// True when the object has an implicit sub-index 0 (its rows start above 0).
+constexpr bool implicit_sub0(std::uint16_t index) {
+  for (const auto& r : kParamTable)
+    if (r.index == index && r.sub == 0) return false;
+  return index_exists(index);
+}
+
+// Number of stored scalar values (Config rows), for the record size.
+constexpr std::size_t stored_value_count() {
+  std::size_t n = 0;
+  for (const auto& r : kParamTable)
+    if (r.source == Source::Config) n += r.count == 0 ? 1u : r.count;
+  return n;
+}
+
+// Table sanity, checked at compile time: sorted by (index, sub), no overlaps, Config rows bound,
+// defaults inside their own ranges.
+constexpr bool table_consistent() {
+  const ParamSet d = default_param_set();
+  for (std::size_t k = 0; k < kParamTable.size(); ++k) {
+    const auto& r = kParamTable[k];
+    if (r.min > r.max) return false;
+    if (k > 0) {
+      const auto& prev = kParamTable[k - 1];
+      const unsigned prev_last = prev.sub + (prev.count == 0 ? 0u : prev.count - 1u);
+      if (prev.index > r.index || (prev.index == r.index && prev_last >= r.sub)) return false;
+    }
+    if (r.source == Source::Config) {
+      if (r.get == nullptr || (r.access != Access::Ro && r.set == nullptr)) return false;
+      const unsigned n = r.count == 0 ? 1u : r.count;
+      for (unsigned e = 0; e < n; ++e) {
+        const std::int64_t v = r.get(d, static_cast<std::uint8_t>(e));
+        if (v < r.min || v > r.max) return false;
+      }
+    }
+  }
+  return true;
+}
+static_assert(table_consistent(), "parameter table: unsorted, overlapping, unbound, or a default outside its range");
+
+}  // namespace bf::params

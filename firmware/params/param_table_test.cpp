@@ -1,0 +1,148 @@
+// The parameter table against the configuration it describes: defaults come from the default
+// config objects, every row reads back what it writes, names are unique, the default set passes
+// the cross-field rules, and the access helpers refuse with the right abort code.
+#include <cstdint>
+#include <string_view>
+
+#include "firmware/control/defaults.hpp"
+#include "firmware/params/param_access.hpp"
+#include "firmware/params/param_rules.hpp"
+#include "firmware/params/param_table.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using namespace bf::params;
+using canopen::Abort;
+
+namespace {
+ParamSet g_active, g_scratch;  // static storage: a ParamSet is ~1 KiB, keep it off the target stack
+
+std::int64_t get(std::uint16_t index, std::uint8_t sub) {
+  std::uint8_t e = 0;
+  const ParamDef* r = find_row(index, sub, &e);
+  return r->get(g_active, e);
+}
+WriteResult set(std::uint16_t index, std::uint8_t sub, std::int64_t v) {
+  std::uint8_t e = 0;
+  const ParamDef* r = find_row(index, sub, &e);
+  return write_config_value(g_active, g_scratch, *r, e, v);
+}
+}  // namespace
+
+TEST_GROUP(ParamTable) {
+  void setup() override { g_active = default_param_set(); }
+};
+
+TEST(ParamTable, DefaultsAreTheDefaultConfigObjects) {
+  const auto pid = control::default_fuzzy_pid_config();
+  const auto sg = control::default_speed_gain_config();
+  const auto cell = app::default_cell_config();
+  LONGS_EQUAL(pid.base.kp.raw(), get(0x2100, 0));
+  LONGS_EQUAL(pid.base.ki.raw(), get(0x2101, 0));
+  LONGS_EQUAL(pid.base.kd.raw(), get(0x2102, 0));
+  LONGS_EQUAL(pid.delta_on.raw(), get(0x2104, 0));
+  for (std::uint8_t i = 0; i < 7; ++i) {
+    LONGS_EQUAL(pid.fc2_ec.points[i].raw(), get(0x2113, static_cast<std::uint8_t>(i + 1)));
+    LONGS_EQUAL(pid.lambda_p.singletons[i].raw(), get(0x2123, static_cast<std::uint8_t>(i + 1)));
+    LONGS_EQUAL(sg.lambda_v[i].raw(), get(0x2143, static_cast<std::uint8_t>(i + 1)));
+  }
+  // Rule base 0x2131 (dKi), entry 7*e + ec.
+  for (std::uint8_t e = 0; e < 7; ++e)
+    for (std::uint8_t c = 0; c < 7; ++c) LONGS_EQUAL(pid.dki.rules[e][c], get(0x2131, static_cast<std::uint8_t>(1 + 7 * e + c)));
+  LONGS_EQUAL(cell.f_ref_n.raw(), get(0x2200, 0));
+  LONGS_EQUAL(0x04, get(0x2220, 0));  // S = diag(0,0,1,0,0,0)
+  LONGS_EQUAL(cell.cycle_us, get(0x2222, 0));
+  LONGS_EQUAL(Fault::None, validate(default_param_set()));
+}
+
+TEST(ParamTable, NamesUniqueAndRowsAddressable) {
+  for (std::size_t a = 0; a < kParamTable.size(); ++a) {
+    for (std::size_t b = a + 1; b < kParamTable.size(); ++b) CHECK_FALSE(kParamTable[a].name == kParamTable[b].name);
+    const auto& r = kParamTable[a];
+    const unsigned n = r.count == 0 ? 1u : r.count;
+    for (unsigned e = 0; e < n; ++e) {
+      std::uint8_t el = 0xFF;
+      POINTERS_EQUAL(&r, find_row(r.index, static_cast<std::uint8_t>(r.sub + e), &el));
+      LONGS_EQUAL(e, el);
+    }
+  }
+  POINTERS_EQUAL(nullptr, find_row(0x2110, 8));  // one past the 7 base points
+  POINTERS_EQUAL(nullptr, find_row(0x1234, 0));
+  CHECK_TRUE(implicit_sub0(0x2110));
+  LONGS_EQUAL(7, highest_sub(0x2110));
+  LONGS_EQUAL(5, highest_sub(0x1800));
+  CHECK_FALSE(implicit_sub0(0x1003));  // 0x1003 has its own sub 0 (number of errors)
+}
+
+// Writing each Config entry's own default back is accepted and changes nothing; a read returns
+// what a successful write stored (round trip through the wire encoding too).
+TEST(ParamTable, EveryConfigRowRoundTrips) {
+  for (const auto& r : kParamTable) {
+    if (r.source != Source::Config) continue;
+    const unsigned n = r.count == 0 ? 1u : r.count;
+    for (unsigned e = 0; e < n; ++e) {
+      const auto el = static_cast<std::uint8_t>(e);
+      const std::int64_t v = r.get(g_active, el);
+      std::uint8_t bytes[4] = {};
+      encode_value(r.type, v, std::span<std::uint8_t>(bytes, type_size(r.type)));
+      LONGS_EQUAL(v, decode_value(r.type, std::span<const std::uint8_t>(bytes, type_size(r.type))));
+      const WriteResult w = write_config(g_active, g_scratch, r, el, std::span<const std::uint8_t>(bytes, type_size(r.type)));
+      LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(w.abort));
+      LONGS_EQUAL(v, r.get(g_active, el));
+    }
+  }
+}
+
+TEST(ParamTable, RangeChecks) {
+  const WriteResult hi = set(0x2100, 0, q(10) + 1);
+  UNSIGNED_LONGS_EQUAL(0x06090031, static_cast<std::uint32_t>(hi.abort));
+  const WriteResult lo = set(0x2209, 0, 0);  // contact_lost_cycles >= 1
+  UNSIGNED_LONGS_EQUAL(0x06090032, static_cast<std::uint32_t>(lo.abort));
+  UNSIGNED_LONGS_EQUAL(0x06090030, static_cast<std::uint32_t>(set(0x2222, 0, 5000).abort));  // cycle 4000 or 12000 only
+  UNSIGNED_LONGS_EQUAL(0x06090030, static_cast<std::uint32_t>(set(0x2223, 0, 0).abort));     // press direction +-1
+  LONGS_EQUAL(default_param_set().cell.pid.base.kp.raw(), get(0x2100, 0));
+}
+
+TEST(ParamTable, CrossFieldRulesRefuseAndChangeNothing) {
+  // delta_off must stay below delta_on (6 N).
+  WriteResult w = set(0x2105, 0, q(6));
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
+  LONGS_EQUAL(Fault::InvalidParameter, w.fault);
+  LONGS_EQUAL(q(5), get(0x2105, 0));
+  // FC1 e base points must stay strictly increasing: p2 (-2 N) cannot go above p3 (0 N).
+  w = set(0x2110, 3, q(1));
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
+  LONGS_EQUAL(q(-2), get(0x2110, 3));
+  CHECK_TRUE(control::valid(g_active.cell.pid));  // inverse gaps untouched by the refused write
+  // A monotone move is accepted and recomputes the axis.
+  w = set(0x2110, 3, q(-1));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(w.abort));
+  CHECK_TRUE(control::valid(g_active.cell.pid));
+  // Eq. 21: with the Kp ceiling raised to 1.2 mm/N (still stable: K_eff = 0.1 + 2.2 * 0.4 = 0.98),
+  // Kp0 = 0.3 makes K_eff = 1.18 > 2/L_p * (1 - margin) = 1.07 for L_p = 1.5 N/mm: refused.
+  w = set(0x2107, 1, q(1.2));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(w.abort));
+  w = set(0x2100, 0, q(0.3));
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
+  LONGS_EQUAL(Fault::UnstableGains, w.fault);
+  LONGS_EQUAL(default_param_set().cell.pid.base.kp.raw(), get(0x2100, 0));
+  // ... and so is a stiffer contact for the gains in use (K_eff = 0.98 > 2 * 0.8 / 2).
+  w = set(0x2230, 0, q(2));
+  LONGS_EQUAL(Fault::UnstableGains, w.fault);
+  // F_ref outside the working range [0, 30] N.
+  w = set(0x2200, 0, q(31));
+  LONGS_EQUAL(Fault::ReferenceOutOfRange, w.fault);
+  // Selection matrix: two force axes, or a rotational one, are refused.
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2220, 0, 0x05).abort));
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2220, 0, 0x08).abort));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2220, 0, 0x01).abort));
+  LONGS_EQUAL(1, g_active.cell.selection[0]);
+  LONGS_EQUAL(0, g_active.cell.selection[2]);
+}
+
+TEST(ParamTable, CycleSetsControllerPeriodsToo) {
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2222, 0, 12000).abort));
+  LONGS_EQUAL(12000, g_active.cell.pid.tc_us);
+  LONGS_EQUAL(12000, g_active.cell.speed_gain.tc_us);
+}
