@@ -4,12 +4,18 @@
 // robot stops RSI past its POSCORR envelope (default +-5 mm, +-5 deg); the firmware keeps inside
 // it so that the cell, not the robot, decides what happens at the edge (Fault::CorrectionLimit,
 // which retracts). Per axis, in this order:
-//   1. the increment is clamped to +-max_step (StepClipped);
-//   2. the running total plus the increment is clamped to +-max_total (TotalClipped): the applied
-//      increment is what brings the total exactly to the limit, never past it.
-// The state is the total the robot has been sent; reset it when RSI (re)starts.
+//   1. the increment is rounded to the wire's resolution (1e-4, what the robot will read);
+//   2. it is clamped to +-max_step (StepClipped);
+//   3. the running total plus the increment is clamped to +-max_total (TotalClipped): the applied
+//      increment brings the total exactly to the limit, never past it.
+// The total is kept in wire units (1e-4 mm / deg, int32), so it equals the sum of the decimals
+// the robot received exactly: a q16 total would drift from the robot's by up to half a wire step
+// per cycle (0.025 mm after 500 cycles of "0.0100"), and the robot would cross POSCORR first.
+// `applied` formats (rsi_number.hpp) to exactly the units that were counted.
+// The state is what the robot has been sent; reset it when RSI (re)starts.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "firmware/common/types.hpp"
@@ -25,7 +31,8 @@ struct LimiterConfig {
 };
 
 struct LimiterState {
-  Pose6 total{};  // sum of every applied increment since reset
+  std::array<std::int32_t, 6> total_units{};  // X Y Z A B C, in 1e-4 mm / 1e-4 deg: the truth
+  Pose6 total{};                              // the same as q16, written by limit_correction (read only)
 };
 
 enum LimitFlag : std::uint8_t {
@@ -39,8 +46,8 @@ struct LimitResult {
   std::uint8_t axes = 0;   // bit i set: axis i (X, Y, Z, A, B, C) was clipped (either rule)
 };
 
-// Limits must be > 0 and max_step <= max_total; otherwise the configuration is refused
-// (Fault::InvalidParameter at the parameter service).
+// Limits must be > 0 and max_step <= max_total, max_total <= 1000 mm / 180 deg; otherwise the
+// configuration is refused (Fault::InvalidParameter at the parameter service).
 bool valid(const LimiterConfig& cfg);
 
 LimitResult limit_correction(const LimiterConfig& cfg, LimiterState& state, const Pose6& requested);

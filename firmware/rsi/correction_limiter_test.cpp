@@ -1,5 +1,7 @@
 #include "firmware/rsi/correction_limiter.hpp"
 
+#include "firmware/rsi/rsi_number.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace bf;
@@ -29,9 +31,10 @@ TEST(CorrectionLimiter, SmallIncrementsPassUnchanged) {
   LimiterState s;
   const Pose6 r{0.1_q16, -0.2_q16, 0.3_q16, 0.05_q16, -0.05_q16, 0_q16};
   const LimitResult out = limit_correction(LimiterConfig{}, s, r);
-  CHECK(out.applied == r);
+  CHECK(out.applied == s.total);
   CHECK_EQUAL(0, out.flags);
-  CHECK(s.total == r);
+  const Pose6 want{from_wire_units(1000), from_wire_units(-2000), from_wire_units(3000), from_wire_units(500), from_wire_units(-500), q16::zero()};
+  CHECK(s.total == want);
 }
 
 TEST(CorrectionLimiter, PerCycleStepIsClamped) {
@@ -54,7 +57,7 @@ TEST(CorrectionLimiter, TotalStopsExactlyAtTheEnvelope) {
   out = limit_correction(c, s, Pose6{0_q16, 0_q16, 0.4_q16, 0_q16, 0_q16, 0_q16});
   CHECK(s.total.z == 4.9_q16);
   out = limit_correction(c, s, Pose6{0_q16, 0_q16, 0.4_q16, 0_q16, 0_q16, 0_q16});
-  CHECK(out.applied.z == 5_q16 - 4.9_q16);
+  CHECK(to_wire_units(out.applied.z) == 1000);
   CHECK(s.total.z == 5_q16);
   CHECK_EQUAL(kTotalClipped, out.flags);
   out = limit_correction(c, s, Pose6{0_q16, 0_q16, 9_q16, 0_q16, 0_q16, 0_q16});
@@ -62,7 +65,7 @@ TEST(CorrectionLimiter, TotalStopsExactlyAtTheEnvelope) {
   CHECK_EQUAL(kStepClipped | kTotalClipped, out.flags);
   // Coming back is always allowed.
   out = limit_correction(c, s, Pose6{0_q16, 0_q16, -0.3_q16, 0_q16, 0_q16, 0_q16});
-  CHECK(out.applied.z == -0.3_q16);
+  CHECK(to_wire_units(out.applied.z) == -3000);
   CHECK_EQUAL(0, out.flags);
 }
 
@@ -81,11 +84,35 @@ TEST(CorrectionLimiter, SaturatedRequestsNeverOverflow) {
 
 TEST(CorrectionLimiter, LoweredLimitWalksBackWithoutAJump) {
   LimiterState s;
-  s.total.z = 5_q16;
+  s.total_units[2] = 50000;  // 5 mm sent, then the limit is lowered to 2 mm
   LimiterConfig c{};
   c.max_total_mm = 2_q16;
   const LimitResult out = limit_correction(c, s, Pose6{});
-  CHECK(out.applied.z == -0.5_q16);  // not -3 in one cycle
+  CHECK(to_wire_units(out.applied.z) == -5000);  // not -3 mm in one cycle
   CHECK(s.total.z == 4.5_q16);
   CHECK(out.flags & kTotalClipped);
+}
+
+TEST(CorrectionLimiter, TotalIsWhatTheRobotSumsFromTheWire) {
+  // 0.01 mm is not a q16 value (655 raw = 0.0099945); the robot reads "0.0100" every cycle. The
+  // limiter counts what is sent, so the 500th increment lands exactly on 5.0000 and the 501st is 0.
+  LimiterState s;
+  const LimiterConfig c{};
+  std::int64_t robot_sum_units = 0;
+  LimitResult out;
+  for (int k = 0; k < 501; ++k) {
+    out = limit_correction(c, s, Pose6{0_q16, 0_q16, 0.01_q16, 0_q16, 0_q16, -0.00004_q16});
+    robot_sum_units += to_wire_units(out.applied.z);
+    CHECK_EQUAL(0, to_wire_units(out.applied.c));  // below the wire's resolution: nothing sent
+  }
+  CHECK_EQUAL(50000, robot_sum_units);
+  CHECK_EQUAL(50000, s.total_units[2]);
+  CHECK_EQUAL(0, to_wire_units(out.applied.z));
+  CHECK_EQUAL(kTotalClipped, out.flags);
+}
+
+TEST(CorrectionLimiter, WireUnitsRoundTripThroughQ16) {
+  for (std::int32_t u = -60000; u <= 60000; ++u) {
+    if (to_wire_units(from_wire_units(u)) != u) FAIL("wire units do not round-trip");
+  }
 }

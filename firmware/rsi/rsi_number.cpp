@@ -71,10 +71,9 @@ NumberError parse_uint(std::string_view s, std::uint32_t max, std::uint32_t& out
 
 std::size_t format_q16_4dp(fx::q16 v, std::span<char> out) {
   // v * 10^4 rounded to nearest, ties away from zero: |raw| * 10000 < 2^45, no overflow.
-  const std::int64_t raw = v.raw();
-  const std::uint64_t mag_raw = raw < 0 ? static_cast<std::uint64_t>(-raw) : static_cast<std::uint64_t>(raw);
-  const std::uint64_t scaled = (mag_raw * 10000U + 32768U) >> 16;
-  const bool neg = raw < 0 && scaled != 0;  // a negative value that rounds to zero prints "0.0000"
+  const std::int32_t units = to_wire_units(v);
+  const bool neg = units < 0;  // a negative value that rounds to zero prints "0.0000"
+  const std::uint64_t scaled = neg ? static_cast<std::uint64_t>(-static_cast<std::int64_t>(units)) : static_cast<std::uint64_t>(units);
   char tmp[kMaxFormattedQ16];
   std::size_t n = 0;
   std::uint64_t ip = scaled / 10000U;

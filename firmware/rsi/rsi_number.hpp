@@ -31,6 +31,19 @@ NumberError parse_q16(std::string_view s, fx::q16& out);
 // Unsigned decimal integer (digits only, no sign), at most `max`.
 NumberError parse_uint(std::string_view s, std::uint32_t max, std::uint32_t& out);
 
+// The wire's resolution: 4 decimals, so the robot sees multiples of 1e-4 (mm or deg).
+inline constexpr std::int32_t kWireScale = 10000;
+// v in units of 1e-4, rounded to nearest (ties away from zero) exactly as format_q16_4dp prints it.
+constexpr std::int32_t to_wire_units(fx::q16 v) {
+  const std::int64_t raw = v.raw();
+  const std::uint64_t mag = raw < 0 ? static_cast<std::uint64_t>(-raw) : static_cast<std::uint64_t>(raw);
+  const auto u = static_cast<std::int32_t>((mag * static_cast<std::uint64_t>(kWireScale) + 32768U) >> 16);
+  return raw < 0 ? -u : u;
+}
+// The q16 nearest to u * 1e-4; to_wire_units(from_wire_units(u)) == u for every |u| <= 327679999,
+// because a q16 step (1.5e-5) is finer than half a wire step (5e-5).
+constexpr fx::q16 from_wire_units(std::int32_t u) { return fx::q16::ratio(u, kWireScale); }
+
 // Writes the 4-decimal text of v into out; returns the length, or 0 when out is too small.
 std::size_t format_q16_4dp(fx::q16 v, std::span<char> out);
 
