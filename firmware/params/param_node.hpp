@@ -95,8 +95,10 @@ class ParamNode {
     store_corrupt_ = n < 0 || (last_load_.status != RecordStatus::Ok && last_load_.status != RecordStatus::Empty);
     seq_ = last_load_.seq;
     ++generation_;
-    if (store_corrupt_) note_fault(Fault::StoreCorrupt);
     reset_communication(now_ns);
+    // Recorded now, announced by EMCY right after the boot-up message (tick()).
+    if (store_corrupt_) record_fault(Fault::StoreCorrupt);
+    boot_emcy_ = store_corrupt_;
   }
 
   // Offers one received frame; true when it was addressed to this node (NMT or SDO request).
@@ -105,7 +107,10 @@ class ParamNode {
     if (f.extended) return false;
     if (f.id == canopen::kNmtCobId) {
       const canopen::NmtEvent ev = nmt_.handle(f);
-      if (ev == canopen::NmtEvent::StateChanged) unlocked_ = false;
+      if (ev == canopen::NmtEvent::StateChanged) {
+        unlocked_ = false;
+        next_tpdo1_ = next_tpdo2_ = now_ns;  // entering operational: first telemetry right away
+      }
       if (ev == canopen::NmtEvent::ResetNode) request_reset(true);
       if (ev == canopen::NmtEvent::ResetCommunication) request_reset(false);
       return true;
@@ -133,6 +138,10 @@ class ParamNode {
     if (sdo_.poll(now_ns, tx)) send(tx);
     watch_faults(st);
     if (nmt_.poll_heartbeat(now_ns, active_.canopen.heartbeat_ms, tx)) send(tx);
+    if (boot_emcy_) {
+      boot_emcy_ = false;
+      emcy(Fault::StoreCorrupt);
+    }
     if (nmt_.state() == canopen::NmtState::Operational) {
       if (due(next_tpdo1_, active_.canopen.tpdo1_period_ms, now_ns)) send(tpdo1(st));
       if (due(next_tpdo2_, active_.canopen.tpdo2_period_ms, now_ns)) send(tpdo2(st));
@@ -290,10 +299,13 @@ class ParamNode {
     latched_seen_ = st.latched;
   }
 
-  void note_fault(Fault f) {
+  void record_fault(Fault f) {
     for (std::size_t k = kHistory - 1; k > 0; --k) history_[k] = history_[k - 1];
     history_[0] = (std::uint32_t{static_cast<std::uint16_t>(f)} << 16) | emcy_code(f);
     if (history_count_ < kHistory) ++history_count_;
+  }
+  void note_fault(Fault f) {
+    record_fault(f);
     emcy(f);
   }
 
@@ -386,6 +398,7 @@ class ParamNode {
   std::uint32_t seq_ = 0;
   LoadResult last_load_{};
   bool store_corrupt_ = false;
+  bool boot_emcy_ = false;
   bool unlocked_ = false;
   std::uint64_t unlock_deadline_ns_ = 0;
   Reset pending_reset_ = Reset::None;

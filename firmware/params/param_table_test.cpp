@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "firmware/control/defaults.hpp"
+#include "firmware/control/stability.hpp"
 #include "firmware/params/param_access.hpp"
 #include "firmware/params/param_rules.hpp"
 #include "firmware/params/param_table.hpp"
@@ -119,17 +120,24 @@ TEST(ParamTable, CrossFieldRulesRefuseAndChangeNothing) {
   w = set(0x2110, 3, q(-1));
   LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(w.abort));
   CHECK_TRUE(control::valid(g_active.cell.pid));
-  // Eq. 21: with the Kp ceiling raised to 1.2 mm/N (still stable: K_eff = 0.1 + 2.2 * 0.4 = 0.98),
-  // Kp0 = 0.3 makes K_eff = 1.18 > 2/L_p * (1 - margin) = 1.07 for L_p = 1.5 N/mm: refused.
-  w = set(0x2107, 1, q(1.2));
-  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(w.abort));
-  w = set(0x2100, 0, q(0.3));
+  // Eq. 21 for the gains in use (control::check_stability decides; here: the node follows it). Find
+  // the stiffest contact the default gains tolerate, then a contact 25 % stiffer is refused
+  // (UnstableGains, nothing changed) and one 10 % softer accepted.
+  const app::CellConfig& d = default_param_set().cell;
+  std::int32_t lo = static_cast<std::int32_t>(q(0.01)), hi = static_cast<std::int32_t>(q(10000));  // stable at lo, unstable at hi
+  CHECK_TRUE(control::check_stability(d.pid, fx::q16::from_raw(lo), d.stability_margin).stable);
+  CHECK_FALSE(control::check_stability(d.pid, fx::q16::from_raw(hi), d.stability_margin).stable);
+  while (hi - lo > 1) {
+    const std::int32_t mid = lo + (hi - lo) / 2;
+    (control::check_stability(d.pid, fx::q16::from_raw(mid), d.stability_margin).stable ? lo : hi) = mid;
+  }
+  w = set(0x2230, 0, std::int64_t{hi} * 5 / 4);
   UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
   LONGS_EQUAL(Fault::UnstableGains, w.fault);
-  LONGS_EQUAL(default_param_set().cell.pid.base.kp.raw(), get(0x2100, 0));
-  // ... and so is a stiffer contact for the gains in use (K_eff = 0.98 > 2 * 0.8 / 2).
-  w = set(0x2230, 0, q(2));
-  LONGS_EQUAL(Fault::UnstableGains, w.fault);
+  LONGS_EQUAL(d.contact_stiffness_n_per_mm.raw(), get(0x2230, 0));
+  w = set(0x2230, 0, std::int64_t{lo} * 9 / 10);
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(w.abort));
+  g_active = default_param_set();
   // F_ref outside the working range [0, 30] N.
   w = set(0x2200, 0, q(31));
   LONGS_EQUAL(Fault::ReferenceOutOfRange, w.fault);

@@ -182,7 +182,8 @@ TEST(TwoSectorStore, PowerCutAtEveryStepLeavesOldOrNew) {
     CHECK(save(st, g_a) == hal::IoResult::Ok);
     CHECK(save(st, g_a) == hal::IoResult::Ok);
   }
-  const SimFlash base = g_flash;
+  static SimFlash base;  // 8 KiB: static, not on the target stack
+  base = g_flash;
   g_flash.reset_steps();
   {
     TwoSectorStore<SimFlash> st(g_flash);

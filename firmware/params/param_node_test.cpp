@@ -1,0 +1,426 @@
+// The CANopen node end to end with hand-written frames (CiA 301): boot-up and heartbeat, NMT,
+// SDO access to the table incl. implicit sub-index 0, the write lock (pre-operational / unlock
+// key), live vs not-live writes while the cell is correcting, cross-field refusals, store and
+// restore signatures, a corrupt store at boot (error register, EMCY, 0x1003), TPDO telemetry,
+// commands to the cell, deferred resets, node-ID change.
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "firmware/params/param_node.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using namespace bf::params;
+using hal::CanFrame;
+
+namespace {
+
+struct FakePort {
+  std::array<CanFrame, 64> sent{};
+  std::size_t n = 0;
+  hal::IoResult send(const CanFrame& f) {
+    if (n < sent.size()) sent[n++] = f;
+    return hal::IoResult::Ok;
+  }
+  hal::IoResult receive(CanFrame&) { return hal::IoResult::WouldBlock; }
+  hal::IoResult set_filters(std::span<const hal::CanFilter>) { return hal::IoResult::Ok; }
+  hal::CanStatus status() const { return {}; }
+  // The last frame sent with this id, or nullptr.
+  const CanFrame* last(std::uint32_t id) const {
+    for (std::size_t k = n; k-- > 0;)
+      if (sent[k].id == id) return &sent[k];
+    return nullptr;
+  }
+  std::size_t count(std::uint32_t id) const {
+    std::size_t c = 0;
+    for (std::size_t k = 0; k < n; ++k) c += sent[k].id == id ? 1u : 0u;
+    return c;
+  }
+};
+static_assert(hal::CanPort<FakePort>);
+
+struct FakeStore {
+  std::array<std::uint8_t, kMaxRecord> bytes{};
+  std::size_t len = 0;
+  bool fail = false;
+  std::int32_t load(std::span<std::uint8_t> out) const {
+    if (len > out.size()) return -1;
+    for (std::size_t k = 0; k < len; ++k) out[k] = bytes[k];
+    return static_cast<std::int32_t>(len);
+  }
+  hal::IoResult save(std::span<const std::uint8_t> rec) {
+    if (fail || rec.size() > bytes.size()) return hal::IoResult::Error;
+    for (std::size_t k = 0; k < rec.size(); ++k) bytes[k] = rec[k];
+    len = rec.size();
+    return hal::IoResult::Ok;
+  }
+};
+static_assert(hal::ParamStore<FakeStore>);
+
+struct FakeCell {
+  CellStatus st{};
+  bool accept = true;
+  app::Command last{};
+  int commands = 0;
+  bool command(const app::Command& c) {
+    last = c;
+    ++commands;
+    return accept;
+  }
+  CellStatus status() { return st; }
+};
+static_assert(CellLink<FakeCell>);
+
+using Node = ParamNode<FakePort, FakeStore, FakeCell>;
+static_assert(canopen::ObjectDictionary<Node>);
+
+FakePort g_port;
+FakeStore g_store;
+FakeCell g_cell;
+FaultLog g_log;
+std::optional<Node> g_node;  // static storage: the node holds two sets and a record
+
+constexpr std::uint64_t kMs = 1000000;
+constexpr std::uint8_t kNode = 0x10;
+
+CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
+  CanFrame f;
+  f.id = id;
+  f.dlc = static_cast<std::uint8_t>(bytes.size());
+  std::size_t k = 0;
+  for (auto b : bytes) f.data[k++] = b;
+  return f;
+}
+std::uint32_t le32(const CanFrame& f, std::size_t at) {
+  return static_cast<std::uint32_t>(f.data[at] | (f.data[at + 1] << 8) | (f.data[at + 2] << 16)) |
+         (static_cast<std::uint32_t>(f.data[at + 3]) << 24);
+}
+
+}  // namespace
+
+TEST_GROUP(ParamNode) {
+  std::uint64_t now = 0;
+
+  void setup() override {
+    g_port = FakePort{};
+    g_store = FakeStore{};
+    g_cell = FakeCell{};
+    g_log = FaultLog{};
+    g_cell.st.faults = &g_log;
+    g_node.emplace(g_port, g_store, g_cell);
+  }
+  void teardown() override { g_node.reset(); }
+
+  void boot() { g_node->boot(now); g_node->tick(now); }
+  void nmt(std::uint8_t cs, std::uint8_t node = kNode) { CHECK_TRUE(g_node->handle_frame(frame(0x000, {cs, node}), now)); }
+  // One SDO request to 0x600+node; returns the response (fails when none came).
+  CanFrame sdo(std::initializer_list<std::uint8_t> req, std::uint8_t node = kNode) {
+    const std::size_t before = g_port.n;
+    CHECK_TRUE(g_node->handle_frame(frame(0x600u + node, req), now));
+    // Exactly one response (an EMCY may come with it, e.g. when a store fails).
+    std::size_t responses = 0;
+    CanFrame r;
+    for (std::size_t k = before; k < g_port.n; ++k)
+      if (g_port.sent[k].id == 0x580u + node) {
+        r = g_port.sent[k];
+        ++responses;
+      }
+    LONGS_EQUAL(1, responses);
+    return r;
+  }
+  // Expedited 4-byte download; returns the abort code (0 = accepted).
+  std::uint32_t write32(std::uint16_t index, std::uint8_t sub, std::uint32_t v) {
+    const CanFrame r = sdo({0x23, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8), sub,
+                            static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8),
+                            static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 24)});
+    if (r.data[0] == 0x60) return 0;
+    LONGS_EQUAL(0x80, r.data[0]);
+    return le32(r, 4);
+  }
+  std::uint32_t write8(std::uint16_t index, std::uint8_t sub, std::uint8_t v) {
+    const CanFrame r = sdo({0x2F, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8), sub, v, 0, 0, 0});
+    return r.data[0] == 0x60 ? 0 : le32(r, 4);
+  }
+  std::uint32_t read(std::uint16_t index, std::uint8_t sub) {
+    const CanFrame r = sdo({0x40, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8), sub, 0, 0, 0, 0});
+    CHECK((r.data[0] & 0xE3) == 0x43);  // expedited, size indicated
+    const unsigned n = 4u - ((r.data[0] >> 2) & 3u);
+    std::uint32_t v = 0;
+    for (unsigned k = n; k-- > 0;) v = (v << 8) | r.data[4 + k];
+    return v;
+  }
+};
+
+TEST(ParamNode, BootUpHeartbeatAndNmtStates) {
+  boot();
+  const CanFrame* b = g_port.last(0x710);
+  CHECK(b != nullptr);
+  LONGS_EQUAL(1, b->dlc);
+  LONGS_EQUAL(0x00, b->data[0]);  // boot-up
+  now += 999 * kMs;
+  g_node->tick(now);
+  LONGS_EQUAL(1, g_port.count(0x710));
+  now += 1 * kMs;
+  g_node->tick(now);
+  LONGS_EQUAL(0x7F, g_port.last(0x710)->data[0]);  // pre-operational
+  nmt(0x01);
+  now += 1000 * kMs;
+  g_node->tick(now);
+  LONGS_EQUAL(0x05, g_port.last(0x710)->data[0]);
+  nmt(0x02, 0);  // stop, broadcast
+  now += 1000 * kMs;
+  g_node->tick(now);
+  LONGS_EQUAL(0x04, g_port.last(0x710)->data[0]);
+  // Stopped: SDO requests are not answered.
+  const std::size_t before = g_port.n;
+  CHECK_TRUE(g_node->handle_frame(frame(0x610, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}), now));
+  LONGS_EQUAL(before, g_port.n);
+  nmt(0x80);
+  LONGS_EQUAL(static_cast<int>(canopen::NmtState::PreOperational), static_cast<int>(g_node->nmt_state()));
+  // Another node's NMT command and a malformed one are ignored.
+  nmt(0x01, 0x11);
+  CHECK_TRUE(g_node->handle_frame(frame(0x000, {0x01}), now));
+  LONGS_EQUAL(static_cast<int>(canopen::NmtState::PreOperational), static_cast<int>(g_node->nmt_state()));
+}
+
+TEST(ParamNode, ReadsTableAndStandardObjects) {
+  boot();
+  UNSIGNED_LONGS_EQUAL(static_cast<std::uint32_t>(control::default_fuzzy_pid_config().base.kp.raw()), read(0x2100, 0));
+  UNSIGNED_LONGS_EQUAL(7, read(0x2110, 0));    // implicit sub 0 of an array
+  UNSIGNED_LONGS_EQUAL(4, read(0x1018, 0));    // identity record
+  UNSIGNED_LONGS_EQUAL(5, read(0x1800, 0));
+  UNSIGNED_LONGS_EQUAL(0x40000190, read(0x1800, 1));  // TPDO1 COB-ID 0x180 + 0x10
+  UNSIGNED_LONGS_EQUAL(0x42460001, read(0x1018, 2));
+  UNSIGNED_LONGS_EQUAL(0x30010020, read(0x1A00, 2));
+  UNSIGNED_LONGS_EQUAL(1000, read(0x1017, 0));
+  UNSIGNED_LONGS_EQUAL(0, read(0x1001, 0));
+  UNSIGNED_LONGS_EQUAL(0x06090011, le32(sdo({0x40, 0x00, 0x18, 0x03, 0, 0, 0, 0}), 4));  // 0x1800:03 not implemented
+  UNSIGNED_LONGS_EQUAL(0x06020000, le32(sdo({0x40, 0x00, 0x77, 0x00, 0, 0, 0, 0}), 4));
+  UNSIGNED_LONGS_EQUAL(0x06010001, le32(sdo({0x40, 0x11, 0x20, 0x00, 0, 0, 0, 0}), 4));  // command: write-only
+  UNSIGNED_LONGS_EQUAL(0x06010002, write8(0x2110, 0, 3));                                  // sub 0 count: read-only
+  // Device name: segmented upload of "beltforce" (9 bytes).
+  CanFrame r = sdo({0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0});
+  LONGS_EQUAL(0x41, r.data[0]);
+  UNSIGNED_LONGS_EQUAL(9, le32(r, 4));
+  r = sdo({0x60, 0, 0, 0, 0, 0, 0, 0});
+  LONGS_EQUAL(0x00, r.data[0]);
+  LONGS_EQUAL('b', r.data[1]);
+  r = sdo({0x70, 0, 0, 0, 0, 0, 0, 0});
+  LONGS_EQUAL(0x10 | (5 << 1) | 1, r.data[0]);  // 2 bytes, last
+  LONGS_EQUAL('c', r.data[1]);
+  LONGS_EQUAL('e', r.data[2]);
+}
+
+TEST(ParamNode, WriteLockPreOperationalOrUnlockKey) {
+  boot();
+  const auto kp = static_cast<std::uint32_t>(fx::q16::lit(0.12).raw());
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2100, 0, kp));  // pre-operational: allowed
+  UNSIGNED_LONGS_EQUAL(kp, read(0x2100, 0));
+  nmt(0x01);
+  const std::uint32_t gen = g_node->generation();
+  UNSIGNED_LONGS_EQUAL(0x08000020, write32(0x2100, 0, static_cast<std::uint32_t>(fx::q16::lit(0.11).raw())));
+  LONGS_EQUAL(gen, g_node->generation());
+  UNSIGNED_LONGS_EQUAL(404, read(0x3008, 0));  // last refusal: ParameterLocked
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2000, 0, 0x12345678));  // wrong key: accepted write, stays locked
+  UNSIGNED_LONGS_EQUAL(0x08000020, write32(0x2100, 0, static_cast<std::uint32_t>(fx::q16::lit(0.11).raw())));
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2000, 0, kUnlockSignature));
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2100, 0, static_cast<std::uint32_t>(fx::q16::lit(0.11).raw())));
+  CHECK(g_node->generation() != gen);
+  // The unlock expires 60 s after the last write ...
+  now += 61000 * kMs;
+  UNSIGNED_LONGS_EQUAL(0x08000020, write32(0x2100, 0, kp));
+  // ... and ends with any NMT state change.
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2000, 0, kUnlockSignature));
+  nmt(0x80);
+  nmt(0x01);
+  UNSIGNED_LONGS_EQUAL(0x08000020, write32(0x2100, 0, kp));
+}
+
+TEST(ParamNode, LiveAndNotLiveWhileCorrecting) {
+  boot();
+  g_cell.st.correcting = true;
+  g_cell.st.state = app::CellState::Force;
+  UNSIGNED_LONGS_EQUAL(0x08000022, write8(0x2103, 0, 1));  // control.mode is not live
+  LONGS_EQUAL(2, static_cast<int>(g_node->params().cell.pid.mode));
+  const std::uint32_t gen = g_node->generation();
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2200, 0, static_cast<std::uint32_t>(fx::q16::lit(18.0).raw())));  // F_ref is live
+  CHECK(g_node->generation() != gen);
+  LONGS_EQUAL(fx::q16::lit(18.0).raw(), g_node->params().cell.f_ref_n.raw());
+  UNSIGNED_LONGS_EQUAL(0x08000022, write32(0x1010, 1, kSaveSignature));  // no flash writes under a moving robot
+}
+
+TEST(ParamNode, RefusedWritesAnswerTheRuleAndChangeNothing) {
+  boot();
+  UNSIGNED_LONGS_EQUAL(0x06040043, write32(0x2105, 0, static_cast<std::uint32_t>(fx::q16::lit(6.5).raw())));  // delta_off > delta_on
+  UNSIGNED_LONGS_EQUAL(401, read(0x3008, 0));
+  UNSIGNED_LONGS_EQUAL(0x06040043, write32(0x2200, 0, static_cast<std::uint32_t>(fx::q16::lit(31.0).raw())));  // outside 0..30 N
+  UNSIGNED_LONGS_EQUAL(303, read(0x3008, 0));
+  UNSIGNED_LONGS_EQUAL(0x06090031, write32(0x2100, 0, static_cast<std::uint32_t>(fx::q16::lit(11.0).raw())));
+  UNSIGNED_LONGS_EQUAL(0x06090032, write8(0x2F00, 0, 0));     // node ID 0
+  UNSIGNED_LONGS_EQUAL(0x06070012, write32(0x2103, 0, 1));    // 4 bytes into UNSIGNED8
+  UNSIGNED_LONGS_EQUAL(0x06090030, write32(0x2222, 0, 8000)); // cycle neither 4 nor 12 ms
+  CHECK_TRUE(g_node->params().cell.f_ref_n == app::default_cell_config().f_ref_n);
+  LONGS_EQUAL(5, g_node->refused_writes());
+}
+
+TEST(ParamNode, StoreRestoreAndResetNode) {
+  boot();
+  const auto kd = static_cast<std::uint32_t>(fx::q16::lit(0.04).raw());
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2102, 0, kd));
+  UNSIGNED_LONGS_EQUAL(1, read(0x1010, 1));
+  UNSIGNED_LONGS_EQUAL(0x08000020, write32(0x1010, 1, 0x65766174));  // "tave": wrong signature
+  LONGS_EQUAL(0, g_store.len);
+  UNSIGNED_LONGS_EQUAL(0, write32(0x1010, 1, kSaveSignature));
+  CHECK(g_store.len > 0);
+  // An unsaved change is lost at reset node; the saved one stays.
+  UNSIGNED_LONGS_EQUAL(0, write32(0x2200, 0, static_cast<std::uint32_t>(fx::q16::lit(9.0).raw())));
+  nmt(0x81);
+  g_node->tick(now);
+  LONGS_EQUAL(static_cast<int>(RecordStatus::Ok), static_cast<int>(g_node->last_load().status));
+  UNSIGNED_LONGS_EQUAL(kd, read(0x2102, 0));
+  CHECK_TRUE(g_node->params().cell.f_ref_n == app::default_cell_config().f_ref_n);
+  LONGS_EQUAL(2, g_port.count(0x710));  // a second boot-up message
+  // Restore defaults: stored now, active after the next reset.
+  UNSIGNED_LONGS_EQUAL(0x08000020, write32(0x1011, 1, kSaveSignature));
+  UNSIGNED_LONGS_EQUAL(0, write32(0x1011, 1, kLoadSignature));
+  UNSIGNED_LONGS_EQUAL(kd, read(0x2102, 0));
+  nmt(0x81);
+  g_node->tick(now);
+  UNSIGNED_LONGS_EQUAL(static_cast<std::uint32_t>(control::default_fuzzy_pid_config().base.kd.raw()), read(0x2102, 0));
+  // A failing store: hardware error, counted, recorded.
+  g_store.fail = true;
+  UNSIGNED_LONGS_EQUAL(0x06060000, write32(0x1010, 1, kSaveSignature));
+  LONGS_EQUAL(1, g_node->store_failures());
+  UNSIGNED_LONGS_EQUAL((403u << 16) | 0x6300u, read(0x1003, 1));
+}
+
+TEST(ParamNode, CorruptStoreAtBootIsReported) {
+  // A good record with one flipped payload bit.
+  static ParamSet p = default_param_set();
+  p.cell.f_ref_n = fx::q16::lit(9.0);
+  const std::size_t n = encode_record(p, 3, g_store.bytes);
+  g_store.len = n;
+  g_store.bytes[200] ^= 0x04;
+  boot();
+  CHECK_TRUE(g_node->store_corrupt());
+  CHECK_TRUE(g_node->params().cell.f_ref_n == app::default_cell_config().f_ref_n);  // defaults, not a mix
+  UNSIGNED_LONGS_EQUAL(0x81, read(0x1001, 0));  // generic + manufacturer
+  UNSIGNED_LONGS_EQUAL(1, read(0x1003, 0));
+  UNSIGNED_LONGS_EQUAL((402u << 16) | 0x6300u, read(0x1003, 1));
+  const CanFrame* e = g_port.last(0x090);  // EMCY 0x80 + node
+  CHECK(e != nullptr);
+  LONGS_EQUAL(8, e->dlc);
+  LONGS_EQUAL(0x00, e->data[0]);
+  LONGS_EQUAL(0x63, e->data[1]);
+  LONGS_EQUAL(0x81, e->data[2]);
+  LONGS_EQUAL(402 & 0xFF, e->data[3]);
+  LONGS_EQUAL(402 >> 8, e->data[4]);
+  // A successful save clears the condition.
+  UNSIGNED_LONGS_EQUAL(0, write32(0x1010, 1, kSaveSignature));
+  UNSIGNED_LONGS_EQUAL(0, read(0x1001, 0));
+  // Clearing the history: write 0 to sub 0; anything else is refused.
+  UNSIGNED_LONGS_EQUAL(0x06090031, write8(0x1003, 0, 1));
+  UNSIGNED_LONGS_EQUAL(0, write8(0x1003, 0, 0));
+  UNSIGNED_LONGS_EQUAL(0, read(0x1003, 0));
+}
+
+TEST(ParamNode, FaultsGoToHistoryEmcyAndErrorRegister) {
+  boot();
+  nmt(0x01);
+  (void)g_log.raise(Fault::SensorTimeout);
+  g_cell.st.latched = Fault::SensorTimeout;
+  g_node->tick(now);
+  const CanFrame* e = g_port.last(0x090);
+  CHECK(e != nullptr);
+  LONGS_EQUAL(0x00, e->data[0]);
+  LONGS_EQUAL(0x50, e->data[1]);  // 0x5000 device hardware
+  UNSIGNED_LONGS_EQUAL(101, e->data[3] | (e->data[4] << 8));
+  UNSIGNED_LONGS_EQUAL(0x81, read(0x1001, 0));
+  // A counted fault repeating is recorded once.
+  for (int k = 0; k < 5; ++k) (void)g_log.raise(Fault::RsiMalformed);
+  g_node->tick(now);
+  (void)g_log.raise(Fault::RsiMalformed);
+  g_node->tick(now);
+  UNSIGNED_LONGS_EQUAL(2, read(0x1003, 0));
+  UNSIGNED_LONGS_EQUAL((201u << 16) | 0xFF00u, read(0x1003, 1));  // newest first
+  UNSIGNED_LONGS_EQUAL((101u << 16) | 0x5000u, read(0x1003, 2));
+  // The latch clears: EMCY error reset (code 0).
+  g_cell.st.latched = Fault::None;
+  const std::size_t before = g_port.count(0x090);
+  g_node->tick(now);
+  LONGS_EQUAL(before + 1, g_port.count(0x090));
+  LONGS_EQUAL(0, g_port.last(0x090)->data[0] | g_port.last(0x090)->data[1]);
+}
+
+TEST(ParamNode, TelemetryTpdosWhileOperational) {
+  boot();
+  g_cell.st.force_n = fx::q16::lit(14.5);
+  g_cell.st.correction_mm = fx::q16::lit(-0.75);
+  g_cell.st.state = app::CellState::Force;
+  g_cell.st.latched = Fault::None;
+  g_cell.st.loop_us = 123;
+  g_cell.st.loop_max_us = 456;
+  for (int k = 0; k < 50; ++k, now += kMs) g_node->tick(now);
+  LONGS_EQUAL(0, g_port.count(0x190));  // pre-operational: no PDOs
+  nmt(0x01);
+  for (int k = 0; k < 100; ++k, now += kMs) g_node->tick(now);  // 100 ms
+  LONGS_EQUAL(10, g_port.count(0x190));
+  LONGS_EQUAL(1, g_port.count(0x290));
+  const CanFrame* t1 = g_port.last(0x190);
+  LONGS_EQUAL(8, t1->dlc);
+  UNSIGNED_LONGS_EQUAL(static_cast<std::uint32_t>(fx::q16::lit(14.5).raw()), le32(*t1, 0));
+  UNSIGNED_LONGS_EQUAL(static_cast<std::uint32_t>(fx::q16::lit(-0.75).raw()), le32(*t1, 4));
+  const CanFrame* t2 = g_port.last(0x290);
+  LONGS_EQUAL(2, t2->data[0]);
+  LONGS_EQUAL(0, t2->data[1]);
+  LONGS_EQUAL(123, t2->data[4] | (t2->data[5] << 8));
+  LONGS_EQUAL(456, t2->data[6] | (t2->data[7] << 8));
+  UNSIGNED_LONGS_EQUAL(static_cast<std::uint32_t>(fx::q16::lit(14.5).raw()), read(0x3000, 0));  // also over SDO
+  // No frame this node sends lies in the ATI sensor's 0x200-0x20F.
+  for (std::size_t k = 0; k < g_port.n; ++k) CHECK_FALSE(g_port.sent[k].id >= 0x200 && g_port.sent[k].id <= 0x20F);
+}
+
+TEST(ParamNode, CommandsGoToTheCell) {
+  boot();
+  nmt(0x01);  // commands need no unlock
+  UNSIGNED_LONGS_EQUAL(0, write8(0x2010, 0, 1));
+  LONGS_EQUAL(static_cast<int>(app::CommandKind::Enable), static_cast<int>(g_cell.last.kind));
+  CHECK_TRUE(g_cell.last.value == fx::q16::one());
+  UNSIGNED_LONGS_EQUAL(0, write8(0x2011, 0, 1));
+  LONGS_EQUAL(static_cast<int>(app::CommandKind::Approach), static_cast<int>(g_cell.last.kind));
+  UNSIGNED_LONGS_EQUAL(0x06090032, write8(0x2012, 0, 0));  // commands take the value 1
+  g_cell.accept = false;
+  UNSIGNED_LONGS_EQUAL(0x08000022, write8(0x2014, 0, 1));  // tare refused by the state machine
+  LONGS_EQUAL(static_cast<int>(app::CommandKind::Tare), static_cast<int>(g_cell.last.kind));
+}
+
+TEST(ParamNode, ResetWaitsForTheRobotToStop) {
+  boot();
+  g_cell.st.correcting = true;
+  const int before = g_cell.commands;
+  nmt(0x81);
+  LONGS_EQUAL(before + 1, g_cell.commands);
+  LONGS_EQUAL(static_cast<int>(app::CommandKind::Retract), static_cast<int>(g_cell.last.kind));
+  g_node->tick(now);
+  LONGS_EQUAL(1, g_port.count(0x710));  // no reset yet
+  g_cell.st.correcting = false;
+  g_node->tick(now);
+  LONGS_EQUAL(2, g_port.count(0x710));
+}
+
+TEST(ParamNode, NodeIdChangeAtResetCommunication) {
+  boot();
+  UNSIGNED_LONGS_EQUAL(0, write8(0x2F00, 0, 0x20));
+  LONGS_EQUAL(kNode, g_node->node_id());  // not yet
+  nmt(0x82);
+  g_node->tick(now);
+  LONGS_EQUAL(0x20, g_node->node_id());
+  CHECK(g_port.last(0x720) != nullptr);
+  CHECK_FALSE(g_node->handle_frame(frame(0x610, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}), now));
+  UNSIGNED_LONGS_EQUAL(0x400001A0, [&] {
+    const CanFrame r = sdo({0x40, 0x00, 0x18, 0x01, 0, 0, 0, 0}, 0x20);
+    return le32(r, 4);
+  }());
+}
