@@ -84,7 +84,7 @@ struct CellConfig {
   std::uint32_t cycle_us = 4000;       // RSI cycle: 4000 (IPO_FAST) or 12000 (IPO); pid/speed_gain tc must match
 
   // --- stability check of the gains against the contact (eq. 21) ---
-  q16 contact_stiffness_n_per_mm = 1.5_q16;  // L_p of wheel + belt
+  q16 contact_stiffness_n_per_mm = 15_q16;  // L_p of rubber contact wheel + belt (docs/controller.md)
   q16 stability_margin = 0.2_q16;            // required margin for check_stability
 
   // --- colleagues' modules (slots) ---

@@ -52,10 +52,19 @@ TEST(CellConfig, ReferenceOutsideWorkingRangeIsRefused) {
   CHECK(validate(c) == Fault::ReferenceOutOfRange);
 }
 
-TEST(CellConfig, StiffContactMakesDefaultGainsUnstable) {
+TEST(CellConfig, StiffEnoughContactMakesDefaultGainsUnstable) {
+  // Double the stiffness until eq. 21 fails: it must fail somewhere (the bound is 2 / L_p), and
+  // the stiffness just below must still pass.
   CellConfig c = default_cell_config();
-  c.contact_stiffness_n_per_mm = 3_q16;  // 2/L_p = 0.67 < Kp_eff max 0.98
+  q16 lp = c.contact_stiffness_n_per_mm;
+  int doublings = 0;
+  while (validate(c) == Fault::None && doublings < 12) {
+    lp = lp * 2;
+    c.contact_stiffness_n_per_mm = lp;
+    ++doublings;
+  }
   CHECK(validate(c) == Fault::UnstableGains);
+  CHECK(doublings >= 1);
 }
 
 TEST(CellConfig, StructuralErrorsAreInvalidParameter) {

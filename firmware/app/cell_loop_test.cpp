@@ -135,7 +135,8 @@ TEST(CellLoop, SpeedGainLimitsTheCorrectionPerCycle) {
   o = run();
   check_near(fx::min_of(control::correction_limit(cfg.speed_gain, 12_q16), cfg.max_step_mm), o.u_limit_mm, 0);
   CHECK(control::correction_limit(cfg.speed_gain, 1_q16) < o.u_limit_mm);
-  CHECK(fx::abs(o.rkorr.z) <= o.u_limit_mm);
+  // The wire carries 1e-4 mm: the increment may exceed the limit by half of that in rounding.
+  CHECK(fx::abs(o.rkorr.z) <= o.u_limit_mm + q16::ratio(1, 20000));
 }
 
 TEST(CellLoop, StaleSampleInForceHoldsTheCycle) {
@@ -330,7 +331,7 @@ TEST(CellLoop, CorrectionEnvelopeInForceRetracts) {
 
 TEST(CellLoop, RetractBlockedByEnvelopeWithForceStillHighHoldsAndStops) {
   enter_force();
-  st.limiter.total.z = cfg.max_total_mm - 0.01_q16;  // already backed off to the edge
+  st.limiter.total_units[2] = 49900;  // already backed off to 4.99 mm, the edge is 5 mm
   in.force = pressing(10_q16);
   run({CommandKind::Retract, {}});
   const CellOutputs o = run();
