@@ -1,7 +1,24 @@
 # boards/linux-rt: beltforced, the daemon running the firmware on a PREEMPT_RT Linux box.
+# beltforced_core = everything but main.cpp, so host_tests can test the options and statistics.
+# Only the portable core and hal/linux: the daemon does not depend on host-tools.
 file(GLOB BF_LINUXRT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(BF_LINUXRT_SOURCES)
-  add_executable(beltforced ${BF_LINUXRT_SOURCES})
-  target_link_libraries(beltforced PRIVATE bf_host)
-  bf_host_flags(beltforced)
+list(FILTER BF_LINUXRT_SOURCES EXCLUDE REGEX "(_test|/main)\\.cpp$")
+add_library(beltforced_core STATIC ${BF_LINUXRT_SOURCES})
+target_include_directories(beltforced_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(beltforced_core PUBLIC bf_firmware bf_hal_linux)
+bf_host_flags(beltforced_core)
+target_compile_options(beltforced_core PRIVATE -Wconversion -Wshadow -Werror)
+
+add_executable(beltforced ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+target_link_libraries(beltforced PRIVATE beltforced_core)
+bf_host_flags(beltforced)
+target_compile_options(beltforced PRIVATE -Wconversion -Wshadow -Werror)
+
+# host_tests runs beltforced as a black box (BF_BIN_DIR) and unit-tests beltforced_core
+if(TARGET host_tests)
+  target_link_libraries(host_tests PRIVATE beltforced_core)
+  add_dependencies(host_tests beltforced)
+endif()
+if(TARGET vcan_tests)
+  add_dependencies(vcan_tests beltforced)
 endif()

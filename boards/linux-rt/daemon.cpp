@@ -1,0 +1,274 @@
+#include "boards/linux-rt/daemon.hpp"
+
+#include <signal.h>
+#include <sys/epoll.h>
+#include <sys/signalfd.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "firmware/app/cell_config_check.hpp"
+#include "firmware/params/param_record.hpp"
+
+namespace bf::linuxrt {
+
+namespace {
+constexpr std::uint64_t kNewSessionAfterNs = 1'000'000'000;  // robot silent 1 s: RSI_OFF / RSI_ON
+
+const char* fault_name(Fault f) {
+  const FaultInfo* i = fault_info(f);
+  return i ? i->name.data() : "none";
+}
+
+bool saturated(const sensing::ati::AtiSample& s) {
+  for (auto g : s.gages)
+    if (g == sensing::ati::kGageMax || g == sensing::ati::kGageMin) return true;
+  return false;
+}
+}  // namespace
+
+Daemon::Daemon(const Options& o)
+    : opt_(o),
+      store_(o.param_file),
+      watchdog_(o.watchdog_device, o.param_file + ".watchdog"),
+      stats_(4000, 2000) {}
+
+Daemon::~Daemon() {
+  for (int fd : {epoll_fd_, timer_fd_, signal_fd_})
+    if (fd >= 0) ::close(fd);
+}
+
+void Daemon::load_parameters() {
+  static std::array<std::uint8_t, params::kMaxRecord + 64> rec{};
+  const std::int32_t n = store_.load(rec);
+  if (n == 0) {
+    std::printf("beltforced: no parameter record at %s: defaults in use\n", store_.path().c_str());
+    return;
+  }
+  const params::LoadResult r =
+      n < 0 ? params::LoadResult{} : params::decode_record(std::span<const std::uint8_t>(rec.data(), static_cast<std::size_t>(n)), params_);
+  if (n < 0 || r.status != params::RecordStatus::Ok) {
+    params_ = params::default_param_set();
+    cell_.faults.raise(Fault::StoreCorrupt);
+    std::fprintf(stderr, "beltforced: warning: parameter record %s unusable (%s): defaults in use (fault %u %s)\n",
+                 store_.path().c_str(), n < 0 ? store_.error().c_str() : "framing/CRC/content check failed",
+                 static_cast<unsigned>(Fault::StoreCorrupt), fault_name(Fault::StoreCorrupt));
+    return;
+  }
+  std::printf("beltforced: parameters from %s: record seq %u, %u values applied, %u skipped\n", store_.path().c_str(),
+              r.seq, r.applied, r.skipped);
+}
+
+bool Daemon::start() {
+  load_parameters();
+  app::CellConfig& c = params_.cell;
+  if (opt_.cycle_us != 0) c.cycle_us = c.pid.tc_us = c.speed_gain.tc_us = opt_.cycle_us;
+  if (const Fault f = app::validate(c); f != Fault::None) {
+    std::fprintf(stderr, "beltforced: the cell configuration is invalid (fault %u %s), refusing to run\n",
+                 static_cast<unsigned>(f), fault_name(f));
+    return false;
+  }
+  model_ = app::prepare(c);
+  gravity_ = sensing::prepare(c.gravity);
+  app::init(c, cell_);
+  stats_ = LoopStats(c.cycle_us, c.step_budget_us);
+
+  if (!can_.open(opt_.can_interface)) {
+    std::fprintf(stderr, "beltforced: CAN: %s (bring it up: docs/linux-rt.md)\n", can_.error().c_str());
+    return false;
+  }
+  if (!udp_.open(opt_.rsi_bind)) {
+    std::fprintf(stderr, "beltforced: RSI: %s\n", udp_.error().c_str());
+    return false;
+  }
+  ati_cfg_.base_id = opt_.sensor_base_id;
+  ati_cfg_.calibration_slot = opt_.calibration_slot;
+  if (!sensing::ati::validate(ati_cfg_)) {
+    std::fprintf(stderr, "beltforced: ATI driver configuration invalid\n");
+    return false;
+  }
+  ati_.emplace(can_, ati_cfg_, cell_.faults);
+  rsi::LinkConfig lc;
+  lc.robot = opt_.robot;
+  lc.sen_type.set(opt_.sen_type);
+  link_.emplace(udp_, lc, &cell_.faults);
+
+  // signals arrive as events of the loop, never as asynchronous handlers
+  sigset_t set;
+  sigemptyset(&set);
+  for (int s : {SIGTERM, SIGINT, SIGUSR1}) sigaddset(&set, s);
+  if (sigprocmask(SIG_BLOCK, &set, nullptr) < 0 || (signal_fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC)) < 0) {
+    std::fprintf(stderr, "beltforced: signalfd: %s\n", std::strerror(errno));
+    return false;
+  }
+  timer_fd_ = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+  const long period = static_cast<long>(ati_cfg_.poll_period_ns);
+  const itimerspec its{{0, period}, {0, period}};
+  if (timer_fd_ < 0 || timerfd_settime(timer_fd_, 0, &its, nullptr) < 0) {
+    std::fprintf(stderr, "beltforced: timerfd: %s\n", std::strerror(errno));
+    return false;
+  }
+  epoll_fd_ = epoll_create1(EPOLL_CLOEXEC);
+  for (int fd : {can_.fd(), udp_.fd(), timer_fd_, signal_fd_}) {
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.fd = fd;
+    if (epoll_fd_ < 0 || epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, fd, &ev) < 0) {
+      std::fprintf(stderr, "beltforced: epoll: %s\n", std::strerror(errno));
+      return false;
+    }
+  }
+  if (!watchdog_.start(opt_.watchdog_timeout_ms)) {
+    std::fprintf(stderr, "beltforced: watchdog start failed\n");
+    return false;
+  }
+  if (!watchdog_.note().empty()) std::fprintf(stderr, "beltforced: warning: %s\n", watchdog_.note().c_str());
+  if (watchdog_.caused_last_reset()) {
+    cell_.faults.raise(Fault::WatchdogReset);
+    std::fprintf(stderr, "beltforced: warning: the last stop was a watchdog expiry (fault %u)\n",
+                 static_cast<unsigned>(Fault::WatchdogReset));
+  }
+  const std::uint64_t now = clock_.now_ns();
+  ati_->start(now);
+  if (opt_.stats_interval_s) next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
+  std::printf("beltforced: serving RSI on %s:%u for robot %s, sensor on %s base 0x%02x, cycle %u us\n",
+              hal::format_ipv4(udp_.local().ipv4).c_str(), udp_.local().port, hal::format_ipv4(opt_.robot.ipv4).c_str(),
+              opt_.can_interface.c_str(), opt_.sensor_base_id, c.cycle_us);
+  std::fflush(stdout);
+  return true;
+}
+
+int Daemon::run() {
+  std::array<epoll_event, 8> evs{};
+  while (!done_) {
+    const int n = epoll_wait(epoll_fd_, evs.data(), static_cast<int>(evs.size()), 100);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      std::fprintf(stderr, "beltforced: epoll_wait: %s\n", std::strerror(errno));
+      return 1;
+    }
+    const std::uint64_t now = clock_.now_ns();
+    for (int i = 0; i < n; ++i) {
+      const int fd = evs[static_cast<std::size_t>(i)].data.fd;
+      if (fd == udp_.fd()) on_rsi(now);
+      else if (fd == can_.fd()) ati_->poll(now);
+      else if (fd == timer_fd_) {
+        std::uint64_t ticks = 0;
+        while (::read(timer_fd_, &ticks, sizeof ticks) > 0) {
+        }
+        on_timer(now);
+      } else if (fd == signal_fd_) {
+        on_signals();
+      }
+    }
+    if (n == 0) on_timer(now);
+    if (stopping_ && clock_.now_ns() >= stop_deadline_ns_) done_ = true;  // the robot was silent
+  }
+  watchdog_.stop();
+  std::printf("beltforced: stopped\n%s", stats_.report().c_str());
+  return 0;
+}
+
+void Daemon::on_signals() {
+  signalfd_siginfo si{};
+  while (::read(signal_fd_, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+    if (si.ssi_signo == SIGUSR1) {
+      print_status();
+    } else if (!stopping_) {
+      stopping_ = true;
+      stop_deadline_ns_ = clock_.now_ns() + 2u * std::uint64_t{params_.cell.cycle_us} * 1000u;
+      std::printf("beltforced: %s: safe stop (zero correction on the next packet, then exit)\n", strsignal(static_cast<int>(si.ssi_signo)));
+      std::fflush(stdout);
+    }
+  }
+}
+
+void Daemon::on_timer(std::uint64_t now) {
+  ati_->poll(now);
+  while (ati_->pop(sample_)) have_sample_ = true;
+  const std::uint64_t cycle_ns = std::uint64_t{params_.cell.cycle_us} * 1000u;
+  if (last_packet_ns_ != 0 && now > last_packet_ns_ + cycle_ns) {
+    const auto missing = static_cast<std::uint32_t>((now - last_packet_ns_) / cycle_ns);
+    if (missing > gap_cycles_reported_ && now - last_packet_ns_ < kNewSessionAfterNs) {
+      app::on_rsi_gap(params_.cell, cell_, missing);
+      gap_cycles_reported_ = missing;
+    }
+  }
+  // The watchdog proves the loop runs; a latched fault does not stop the kicks (the cell's own
+  // reaction handles it), a stuck loop does.
+  watchdog_.kick();
+  if (next_stats_ns_ != 0 && now >= next_stats_ns_) {
+    print_status();
+    next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
+  }
+}
+
+void Daemon::on_rsi(std::uint64_t t_wake) {
+  for (;;) {
+    const rsi::PollResult r = link_->poll();
+    if (r.event == rsi::LinkEvent::Idle) return;
+    if (r.event != rsi::LinkEvent::Packet) continue;  // counted by the link under its fault
+
+    if (last_packet_ns_ == 0 || t_wake - last_packet_ns_ > kNewSessionAfterNs) {
+      if (last_packet_ns_ != 0) {
+        app::restart_session(cell_);
+        stats_.new_session();
+      }
+    }
+    stats_.record_packet(t_wake);
+    last_packet_ns_ = t_wake;
+    gap_cycles_reported_ = 0;
+
+    ati_->poll(t_wake);  // frames that arrived with the packet
+    while (ati_->pop(sample_)) have_sample_ = true;
+    const rsi::RobPacket& p = link_->packet();
+    app::CellInputs in;
+    in.robot_pose = p.rist;
+    in.robot_delay_present = p.has(rsi::kDelay);
+    in.robot_delay = p.delay;
+    in.last_step_us = stats_.telemetry().latency_last_us;
+    if (have_sample_) {
+      in.force.belt = sensing::compensate(gravity_, sample_.wrench, p.rist);
+      in.force.health.valid = true;
+      const std::uint64_t age = t_wake > sample_.t_ns ? (t_wake - sample_.t_ns) / 1000u : 0;
+      in.force.health.age_us = age > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(age);
+      in.force.health.status = sample_.status;
+      in.force.health.saturated = saturated(sample_);
+    }
+    const app::CellOutputs out = app::step(params_.cell, model_, cell_, in);
+    if (out.tare_requested) ati_->tare(false);
+
+    rsi::SenReply reply;
+    reply.rkorr = out.rkorr;
+    reply.stop = out.stop;
+    if (stopping_) {
+      reply.rkorr = Pose6{};
+      reply.stop = opt_.stop_robot_on_exit;
+      done_ = true;
+    }
+    link_->reply(reply);
+    stats_.record_reply(clock_.now_ns() - t_wake);
+    if (done_) return;
+  }
+}
+
+void Daemon::print_status() const {
+  const rsi::LinkCounters& lc = link_->counters();
+  const auto& as = ati_->core().stats();
+  const hal::CanStatus cs = can_.status();
+  std::printf("%s", stats_.report().c_str());
+  std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u\n",
+              lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors);
+  std::printf("ati: state=%u requests=%u samples=%u untrusted=%u dropped=%u startups=%u\n",
+              static_cast<unsigned>(ati_->core().state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
+  std::printf("can: state=%u tec=%u rec=%u error_frames=%u bus_off=%u rx_overflows=%u\n", static_cast<unsigned>(cs.state),
+              cs.tx_errors, cs.rx_errors, cs.error_frames, cs.bus_off_count, cs.rx_overflows);
+  std::printf("cell: latched fault %u %s\n", static_cast<unsigned>(cell_.faults.latched()), fault_name(cell_.faults.latched()));
+  std::fflush(stdout);
+}
+
+}  // namespace bf::linuxrt

@@ -1,0 +1,34 @@
+// beltforced: the force-control coprocessor as a Linux (PREEMPT_RT) daemon. See docs/linux-rt.md.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "boards/linux-rt/daemon.hpp"
+#include "boards/linux-rt/options.hpp"
+#include "boards/linux-rt/rt_setup.hpp"
+
+int main(int argc, char** argv) {
+  using namespace bf::linuxrt;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  Options opt;
+  const ParseResult pr = parse_options(std::vector<std::string>(argv + 1, argv + argc), opt);
+  if (!pr.ok) {
+    std::fprintf(stderr, "beltforced: %s\n", pr.error.c_str());
+    return kExitUsage;
+  }
+  if (opt.help) {
+    std::fputs(usage().c_str(), stdout);
+    return 0;
+  }
+  if (opt.version) {
+    std::puts("beltforced 0.1.0");
+    return 0;
+  }
+  std::printf("beltforced: %s\n", describe(opt).c_str());
+  const RtReport rt = setup_realtime(RtRequest{opt.realtime, opt.rt_priority, opt.cpu});
+  for (const auto& w : rt.warnings) std::fprintf(stderr, "beltforced: warning: %s\n", w.c_str());
+  std::printf("beltforced: %s\n", rt.summary().c_str());
+  static Daemon daemon(opt);  // large (driver, link buffers): static storage, not the stack
+  if (!daemon.start()) return 1;
+  return daemon.run();
+}
