@@ -1,0 +1,173 @@
+// `beltforce calib`: identify the 12 gravity-compensation parameters from a CSV of static poses,
+// or write a simulated CSV to try it on (docs/gravity-compensation.md, docs/calibration-csv.md).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "host-tools/beltforce/command.hpp"
+#include "host-tools/lib/calib/calib_csv.hpp"
+#include "host-tools/lib/calib/fixed_check.hpp"
+#include "host-tools/lib/calib/identify.hpp"
+#include "host-tools/lib/calib/param_file.hpp"
+#include "host-tools/lib/calib/simulate.hpp"
+
+namespace {
+
+using namespace bf::calib;
+
+Eigen::Vector3d parse_abc(const std::string& s, const std::string& opt) {
+  Eigen::Vector3d v;
+  char c1 = 0, c2 = 0;
+  std::istringstream in(s);
+  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',' || !in.eof() || !v.allFinite())
+    throw std::invalid_argument(opt + " wants A,B,C in degrees, got '" + s + "'");
+  return v;
+}
+
+void print_usage() {
+  std::printf(
+      "usage: beltforce calib --csv FILE [--out params.txt] [--sensor-abc A,B,C] [--belt-abc A,B,C] [--cond-warn X]\n"
+      "       beltforce calib --simulate N [--noise SIGMA_N] [--torque-noise SIGMA_NM] [--seed S]\n"
+      "                       [--a-range DEG] [--b-range DEG] [--c-range DEG]\n"
+      "                       [--out poses.csv]\n"
+      "       beltforce calib --fixed-check N [--seed S]\n"
+      "Identifies the gravity-compensation parameters (zero drift f/m, tool weight, centre of gravity,\n"
+      "base tilt phi/varphi) from N >= 6 static poses by two-stage least squares; prints them with the\n"
+      "residuals after compensation, the pose set's condition numbers and advice on poses to add; --out\n"
+      "writes a `name = value` parameter file. --sensor-abc: fixed sensor-in-flange rotation; --belt-abc:\n"
+      "taught belt frame (for the belt-normal residual). --simulate writes a demo CSV from the\n"
+      "parameters of docs/gravity-compensation.md: poses uniform in A +-180, B +-75, C +-180 deg unless\n"
+      "narrowed by the --*-range options; torque noise default SIGMA_N * 10/290 m (Mini45 SI-290-10).\n"
+      "--fixed-check compares the firmware's fixed-point compensation with the double model on N random\n"
+      "poses and tools (noise-free sensor plus a known contact wrench) and prints the largest errors.\n"
+      "CSV format: docs/calibration-csv.md.\n");
+}
+
+void print_stats_row(const char* name, const Stats& s, const char* unit) {
+  std::printf("| %-18s | %+10.4f | %10.4g | %9.4f | %s |\n", name, s.mean, s.variance, s.max_abs, unit);
+}
+
+int run_identify(const std::string& csv, const std::string& out, const IdentifyOptions& opt) {
+  const std::vector<Sample> samples = read_calib_csv_file(csv);
+  const Identification id = identify(samples, opt);
+  const GravityParams& p = id.params;
+  std::printf("%zu static poses from %s\n\n", samples.size(), csv.c_str());
+  std::printf("| parameter | value | unit |\n|---|---|---|\n");
+  const char* fn[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) std::printf("| zero drift f%s | %+.4f | N |\n", fn[i], p.f0[i]);
+  for (int i = 0; i < 3; ++i) std::printf("| zero drift m%s | %+.5f | N*m |\n", fn[i], p.m0[i]);
+  std::printf("| tool weight g | %.4f | N (%.4f kg at 9.80665) |\n", p.weight_n, p.weight_n / 9.80665);
+  for (int i = 0; i < 3; ++i) std::printf("| centre of gravity %s | %+.3f | mm (sensor frame) |\n", fn[i], p.cog_mm[i]);
+  std::printf("| base tilt phi (about X) | %+.4f | deg |\n", p.tilt_x_deg);
+  std::printf("| base tilt varphi (about Y) | %+.4f | deg |\n\n", p.tilt_y_deg);
+
+  std::printf("residuals after compensation on the calibration poses (variance: unbiased):\n");
+  std::printf("| quantity           |       mean |   variance |   max|x|  | unit |\n|---|---|---|---|---|\n");
+  const char* rn[6] = {"Fx (sensor)", "Fy (sensor)", "Fz (sensor)", "Tx (sensor)", "Ty (sensor)", "Tz (sensor)"};
+  for (std::size_t k = 0; k < 6; ++k) print_stats_row(rn[k], id.residual[k], k < 3 ? "N" : "N*m");
+  print_stats_row("|F| (sensor)", id.force_norm, "N");
+  print_stats_row("F normal (belt z)", id.belt_normal, "N, N^2");
+  if (id.loo_done) {
+    print_stats_row("|F| leave-one-out", id.loo_force_norm, "N");
+    print_stats_row("F normal, l-o-o", id.loo_belt_normal, "N, N^2");
+  }
+  std::printf("(paper, Fig. 2: contact force after compensation mean -0.1896 N, variance 0.1918)\n\n");
+  std::printf("condition (column-normalised): forces %.3g, torques %.3g (advice above %.3g)\n"
+              "gravity directions in the sensor frame: span %.1f deg, within %.1f deg of their mean\n",
+              id.cond_force, id.cond_torque, opt.cond_warn, id.spread_deg, id.cone_deg);
+  if (id.advice.empty()) std::printf("pose set: well conditioned\n");
+  for (const auto& a : id.advice) std::printf("advice: %s\n", a.c_str());
+
+  const bf::Fault f = bf::sensing::validate(to_config(p));
+  if (f != bf::Fault::None)
+    std::printf("warning: the identified parameters are outside the firmware's ranges (fault %u): check the poses\n",
+                static_cast<unsigned>(f));
+  if (!out.empty()) {
+    std::ofstream o(out);
+    if (!o) throw std::runtime_error("cannot write '" + out + "'");
+    write_param_file(o, p, "identified by `beltforce calib` from " + csv + " (" + std::to_string(samples.size()) + " poses)");
+    std::printf("wrote %s\n", out.c_str());
+  }
+  return f == bf::Fault::None ? 0 : 1;
+}
+
+int run_simulate(const SimOptions& sim, const std::string& out) {
+  const GravityParams truth = demo_params();
+  const std::vector<Sample> s = simulate_samples(truth, sim);
+  std::ostringstream csv;
+  csv << "# simulated by `beltforce calib --simulate " << sim.poses << " --noise " << sim.noise_n << "`, seed "
+      << sim.seed << ", torque noise "
+      << (sim.noise_nm < 0 ? matched_torque_noise(sim.noise_n) : sim.noise_nm) << " N*m\n";
+  std::ostringstream truth_txt;
+  write_param_file(truth_txt, truth);
+  std::istringstream tl(truth_txt.str());
+  for (std::string l; std::getline(tl, l);)
+    if (l.rfind("gravity.", 0) == 0) csv << "# truth: " << l << "\n";
+  write_calib_csv(csv, s);
+  if (out.empty()) {
+    std::cout << csv.str();
+  } else {
+    std::ofstream o(out);
+    if (!o) throw std::runtime_error("cannot write '" + out + "'");
+    o << csv.str();
+    std::printf("wrote %d simulated poses to %s\n", sim.poses, out.c_str());
+  }
+  return 0;
+}
+
+int run_calib_cmd(const bf::cli::Args& args) {
+  IdentifyOptions opt;
+  SimOptions sim;
+  std::string csv, out;
+  bool simulate = false;
+  int fixed_check = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw std::invalid_argument("missing value after " + a);
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      print_usage();
+      return 0;
+    } else if (a == "--csv") csv = next();
+    else if (a == "--out") out = next();
+    else if (a == "--sensor-abc") opt.sensor_abc_deg = parse_abc(next(), a);
+    else if (a == "--belt-abc") opt.belt_abc_deg = parse_abc(next(), a);
+    else if (a == "--cond-warn") opt.cond_warn = std::stod(next());
+    else if (a == "--simulate") { simulate = true; sim.poses = std::stoi(next()); }
+    else if (a == "--fixed-check") fixed_check = std::stoi(next());
+    else if (a == "--noise") sim.noise_n = std::stod(next());
+    else if (a == "--torque-noise") sim.noise_nm = std::stod(next());
+    else if (a == "--seed") sim.seed = std::stoull(next());
+    else if (a == "--a-range") sim.a_range_deg = std::stod(next());
+    else if (a == "--b-range") sim.b_range_deg = std::stod(next());
+    else if (a == "--c-range") sim.c_range_deg = std::stod(next());
+    else throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
+  }
+  if (fixed_check > 0) {
+    const FixedCheck c = check_fixed_against_double(fixed_check, sim.seed);
+    std::printf("fixed-point vs double compensation, %d random poses (seed %llu):\n"
+                "  max |force error|   %.3g N\n  max |torque error|  %.3g N*m\n"
+                "  max |force - true contact| %.3g N (includes Q15.16 rounding of inputs)\n",
+                c.poses, static_cast<unsigned long long>(sim.seed), c.max_force_err_n, c.max_torque_err_nm,
+                c.max_contact_err_n);
+    return 0;
+  }
+  if (simulate == !csv.empty()) {
+    print_usage();
+    return 2;
+  }
+  if (simulate) {
+    if (sim.poses < 1 || sim.noise_n < 0) throw std::invalid_argument("--simulate wants N >= 1 and --noise >= 0");
+    return run_simulate(sim, out);
+  }
+  return run_identify(csv, out, opt);
+}
+
+const bf::cli::Registration reg{"calib", "identify gravity-compensation parameters from static poses (CSV)", &run_calib_cmd};
+
+}  // namespace
