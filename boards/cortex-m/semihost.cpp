@@ -1,0 +1,68 @@
+#include "boards/cortex-m/semihost.hpp"
+
+namespace bf::semihost {
+namespace {
+
+// Operation numbers from the semihosting specification.
+constexpr std::uint32_t kSysOpen = 0x01, kSysWrite = 0x05, kSysClock = 0x10, kSysTime = 0x11,
+                        kSysExitExtended = 0x20;
+constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026;
+
+std::uint32_t call(std::uint32_t op, const void* arg) {
+  register std::uint32_t r0 asm("r0") = op;
+  register const void* r1 asm("r1") = arg;
+  asm volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
+  return r0;
+}
+
+std::int32_t g_tt = -1;  // host console handle, opened on first use
+
+std::int32_t console() {
+  if (g_tt < 0) {
+    static const char kTt[] = ":tt";
+    const std::uint32_t args[3] = {reinterpret_cast<std::uint32_t>(kTt), 4 /* "w" */, 3};
+    g_tt = static_cast<std::int32_t>(call(kSysOpen, args));
+  }
+  return g_tt;
+}
+
+}  // namespace
+
+void write(const char* s, std::size_t len) {
+  if (len == 0) return;
+  const std::uint32_t args[3] = {static_cast<std::uint32_t>(console()), reinterpret_cast<std::uint32_t>(s),
+                                 static_cast<std::uint32_t>(len)};
+  (void)call(kSysWrite, args);
+}
+
+void puts(const char* s) {
+  std::size_t n = 0;
+  while (s[n] != '\0') ++n;
+  write(s, n);
+}
+
+void put_hex(std::uint32_t v) {
+  char b[10] = {'0', 'x'};
+  for (int i = 0; i < 8; ++i) b[2 + i] = "0123456789abcdef"[(v >> (28 - 4 * i)) & 0xFu];
+  write(b, sizeof b);
+}
+
+void put_dec(std::uint64_t v) {
+  char b[20];
+  std::size_t n = 0;
+  do {
+    b[sizeof b - 1 - n++] = static_cast<char>('0' + v % 10);
+    v /= 10;
+  } while (v != 0 && n < sizeof b);
+  write(b + sizeof b - n, n);
+}
+
+void exit(int status) {
+  const std::uint32_t args[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(status)};
+  for (;;) (void)call(kSysExitExtended, args);
+}
+
+std::uint32_t time_s() { return call(kSysTime, nullptr); }
+std::uint32_t clock_cs() { return call(kSysClock, nullptr); }
+
+}  // namespace bf::semihost

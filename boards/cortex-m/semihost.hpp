@@ -1,0 +1,27 @@
+// ARM semihosting (the "Semihosting for AArch32 and AArch64" spec, v2): a debugger or QEMU
+// (-semihosting-config enable=on,target=native) services BKPT 0xAB with r0 = operation,
+// r1 = parameter block. Used by the emulated board for console output and the exit status.
+// On real hardware without a debugger attached BKPT escalates to HardFault: production images
+// (nucleo-h743zi) never call these.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace bf::semihost {
+
+// Writes len bytes to the host console (SYS_WRITE on the ":tt" handle).
+void write(const char* s, std::size_t len);
+// Writes a NUL-terminated string.
+void puts(const char* s);
+// Writes v as 0x%08x.
+void put_hex(std::uint32_t v);
+// Writes v in decimal.
+void put_dec(std::uint64_t v);
+// Ends the emulation with this exit status (SYS_EXIT_EXTENDED, ADP_Stopped_ApplicationExit).
+[[noreturn]] void exit(int status);
+// Seconds since the epoch on the host (SYS_TIME) and centiseconds since start (SYS_CLOCK).
+std::uint32_t time_s();
+std::uint32_t clock_cs();
+
+}  // namespace bf::semihost

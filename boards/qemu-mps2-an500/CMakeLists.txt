@@ -1,0 +1,84 @@
+# boards/qemu-mps2-an500: the emulated Cortex-M7 (QEMU -M mps2-an500) used by CI.
+#   target_tests.elf  every portable CppUTest suite (BF_FIRMWARE_TESTS) + tests/target golden vectors
+#   bench.elf         instruction counts per control step (benchcount plugin, run-bench.sh)
+#   benchcount.so     the QEMU TCG plugin, built for the host with the host C compiler
+#   heap-guard probes (tests/target/heap_guard) proving the linker's heap ASSERTs fire
+# ctest in this build dir (label "target") runs them all; run-target-tests.sh is the entry point.
+include(${PROJECT_SOURCE_DIR}/boards/cortex-m/image.cmake)
+bf_mcu_startup_lib()
+enable_testing()
+
+set(BF_QEMU_ARM qemu-system-arm CACHE STRING "QEMU for the emulated target")
+set(BF_QEMU_ARGS -M mps2-an500 -nographic -monitor none -serial none
+    -semihosting-config enable=on,target=native)
+set(BF_TARGET_CPPUTEST_DIR ${PROJECT_SOURCE_DIR}/build/target-cache/cpputest-m7 CACHE PATH
+    "CppUTest cross-built for Cortex-M7 (boards/qemu-mps2-an500/build-cpputest.sh)")
+set(BF_STEP_BUDGET 2000 CACHE STRING "Instruction budget per full control step on Cortex-M7")
+
+# An OBJECT library: its strong bf_board_exit/bf_board_fault must override startup's weak ones,
+# which an archive member would not (nothing references it).
+add_library(bf_board_qemu OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/board.cpp)
+target_link_libraries(bf_board_qemu PUBLIC bf_cortex_m)
+bf_firmware_flags(bf_board_qemu)
+
+# --- on-target unit tests ------------------------------------------------------------------
+file(GLOB BF_TARGET_ONLY_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/target/*_test.cpp)
+if(EXISTS ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTest.a)
+  add_executable(target_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/syscalls.cpp
+                 ${BF_FIRMWARE_TESTS} ${BF_TARGET_ONLY_TESTS})
+  target_include_directories(target_tests PRIVATE ${BF_TARGET_CPPUTEST_DIR}/include)
+  target_compile_definitions(target_tests PRIVATE CPPUTEST_USE_STD_CPP_LIB=0 CPPUTEST_USE_LONG_LONG=1)
+  # The host's CppUTest (CPPUTEST_USE_STD_CPP_LIB=1) includes <new>, <memory> and <string> into every
+  # test file; the target build (=0) does not. Force-including the same three gives the test files
+  # the same declarations on both, so a suite that builds on the host builds here unchanged.
+  target_compile_options(target_tests PRIVATE -Wall -Wextra
+                         "SHELL:-include new" "SHELL:-include memory" "SHELL:-include string")
+  target_link_libraries(target_tests PRIVATE bf_firmware bf_board_qemu
+                        ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTestExt.a ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTest.a)
+  # -u _printf_float: CppUTest prints doubles in DOUBLES_EQUAL failures (newlib-nano leaves it out).
+  target_link_options(target_tests PRIVATE -u _printf_float)
+  bf_mcu_image(target_tests MEMORY mem_mps2_an500_test.ld HEAP STACK 65536)
+  add_test(NAME target_tests COMMAND ${BF_QEMU_ARM} ${BF_QEMU_ARGS} -kernel $<TARGET_FILE:target_tests>)
+  set_tests_properties(target_tests PROPERTIES LABELS "target" TIMEOUT 300)
+else()
+  message(STATUS "qemu-mps2-an500: no cross-built CppUTest at ${BF_TARGET_CPPUTEST_DIR}; "
+                 "run boards/qemu-mps2-an500/build-cpputest.sh (target_tests not built)")
+endif()
+
+# --- instruction budget --------------------------------------------------------------------
+add_executable(bench ${CMAKE_CURRENT_SOURCE_DIR}/bench_main.cpp)
+target_link_libraries(bench PRIVATE bf_firmware bf_board_qemu)
+bf_firmware_flags(bench)
+bf_mcu_image(bench MEMORY mem_mps2_an500.ld)
+
+# The plugin is host code: built with the host C compiler, not the cross toolchain.
+find_program(BF_HOST_CC NAMES cc gcc REQUIRED)
+set(BF_BENCHCOUNT ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/benchcount.so)
+add_custom_command(OUTPUT ${BF_BENCHCOUNT}
+  COMMAND ${BF_HOST_CC} -O2 -Wall -Wextra -Werror -shared -fPIC -o ${BF_BENCHCOUNT} ${CMAKE_CURRENT_SOURCE_DIR}/benchcount.c
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchcount.c VERBATIM)
+add_custom_target(benchcount ALL DEPENDS ${BF_BENCHCOUNT})
+
+add_test(NAME step_instruction_budget
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-bench.sh $<TARGET_FILE:bench> ${BF_BENCHCOUNT} ${BF_STEP_BUDGET})
+set_tests_properties(step_instruction_budget PROPERTIES LABELS "target" TIMEOUT 120)
+
+# --- allocation-free by construction: the link must fail when the heap is pulled in ---------
+set(BF_HEAP_GUARD_DIR ${PROJECT_SOURCE_DIR}/tests/target/heap_guard)
+foreach(probe malloc new)
+  add_executable(heap_probe_${probe} EXCLUDE_FROM_ALL ${BF_HEAP_GUARD_DIR}/uses_${probe}.cpp)
+  target_link_libraries(heap_probe_${probe} PRIVATE bf_board_qemu)
+  bf_mcu_image(heap_probe_${probe} MEMORY mem_mps2_an500.ld)
+  add_test(NAME heap_guard_rejects_${probe}
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_probe_${probe})
+  # The build must fail, and for the right reason (not, say, an undefined symbol).
+  set_tests_properties(heap_guard_rejects_${probe} PROPERTIES LABELS "target"
+                       PASS_REGULAR_EXPRESSION "FORBIDDEN: (C heap|global operator new)")
+  # Control: the same objects link once the opt-out is given, so the ASSERT is the only obstacle.
+  add_executable(heap_probe_${probe}_allowed EXCLUDE_FROM_ALL ${BF_HEAP_GUARD_DIR}/uses_${probe}.cpp)
+  target_link_libraries(heap_probe_${probe}_allowed PRIVATE bf_board_qemu)
+  bf_mcu_image(heap_probe_${probe}_allowed MEMORY mem_mps2_an500.ld HEAP)
+  add_test(NAME heap_guard_opt_out_links_${probe}
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_probe_${probe}_allowed)
+  set_tests_properties(heap_guard_opt_out_links_${probe} PROPERTIES LABELS "target")
+endforeach()

@@ -1,0 +1,184 @@
+// Instruction-budget benchmark image: one full control step of the force loop, as the firmware
+// runs it every RSI cycle, bracketed by marker calls that the benchcount TCG plugin
+// (benchcount.c) turns into exact per-call guest instruction counts. run-bench.sh runs it
+// under qemu-system-arm -M mps2-an500 and checks the budget.
+//
+// Groups (bench_group() closes one):
+//   0  empty bracket (marker overhead, subtracted from every other group)
+//   1  full step: gravity compensation + belt-frame transform + speed-gain limit + FC1/FC2/PID
+//   2  control::update alone (FC1 + FC2 + PID + output clamp)
+//   3  gravity compensation + belt-frame transform alone (sensing::compensate)
+//   4  sensing::sensor_rotation alone (the per-cycle KUKA rotation: 3 sincos + products)
+//   5  sensing::gravity_load alone
+//   6  control::correction_limit alone (speed gain loop)
+// Gravity compensation and the belt-frame transform are sensing::compensate (eqs. 1-3, one KUKA
+// rotation per cycle from the reported flange pose). The input sequence walks through the FC2 switch-on region,
+// saturation and sign changes so the counts cover the expensive paths, not one easy one.
+#include <cstdint>
+
+#include "boards/cortex-m/semihost.hpp"
+#include "firmware/control/defaults.hpp"
+#include "firmware/control/fuzzy_pid.hpp"
+#include "firmware/control/speed_gain.hpp"
+#include "firmware/sensing/gravity_compensation.hpp"
+
+using namespace bf;
+using namespace bf::fx::literals;
+
+// Markers: distinct bodies and noipa so identical-code folding cannot merge them.
+extern "C" __attribute__((noipa, used)) void bench_begin() { asm volatile("nop"); }
+extern "C" __attribute__((noipa, used)) void bench_end() { asm volatile("nop\n nop"); }
+extern "C" __attribute__((noipa, used)) void bench_group() { asm volatile("nop\n nop\n nop"); }
+
+namespace {
+
+// Gravity parameters of a typical blade gripper + blade (4.2 kg), floor-mounted robot, sensor
+// turned 30 degrees in the flange, belt frame taught tilted.
+sensing::GravityConfig tool_gravity() {
+  sensing::GravityConfig g{};
+  g.zero[0] = 1.5_q16;
+  g.zero[2] = -3.25_q16;
+  g.zero[5] = 0.02_q16;
+  g.weight_n = 41.2_q16;
+  g.cog_mm = {3.5_q16, -1.25_q16, 92_q16};
+  g.sensor_abc_deg = {30_q16, 0_q16, 0_q16};
+  g.belt_abc_deg = {0_q16, 90_q16, 180_q16};
+  return g;
+}
+
+struct Step {
+  control::FuzzyPidConfig pid = control::default_fuzzy_pid_config();
+  control::SpeedGainConfig sg = control::default_speed_gain_config();
+  control::FuzzyPidState st{};
+  sensing::GravityModel grav = sensing::prepare(tool_gravity());
+  q16 f_ref = 20_q16;
+};
+
+// Gravity compensation + belt-frame transform (eqs. 1-3): contact force along the belt normal, N.
+q16 belt_normal_force(const Step& s, const Wrench6& raw, const Pose6& flange) {
+  return sensing::compensate(s.grav, raw, flange)[2];
+}
+
+// One full control step: correction along the belt normal, mm for this cycle.
+q16 control_step(Step& s, const Wrench6& raw, const Pose6& flange) {
+  const q16 f_n = belt_normal_force(s, raw, flange);
+  const q16 u_lim = control::correction_limit(s.sg, fx::abs(s.f_ref - f_n));
+  return control::update(s.pid, s.st, s.f_ref, f_n, u_lim).u;
+}
+
+std::uint32_t g_lcg = 12345u;
+q16 noise(std::int32_t amplitude_raw) {  // uniform in +-amplitude_raw LSB
+  g_lcg = g_lcg * 1664525u + 1013904223u;
+  return q16::from_raw(static_cast<std::int32_t>((g_lcg >> 8) % static_cast<std::uint32_t>(2 * amplitude_raw + 1)) -
+                       amplitude_raw);
+}
+
+// Contact force profile: approach (0 N), step to 45 N (FC2 region), overshoot, settle near 20 N.
+q16 profile(int k) {
+  if (k < 20) return 0_q16;
+  if (k < 60) return 45_q16;
+  if (k < 100) return q16::from_int(20 + (k % 7) - 3);
+  if (k < 140) return -5_q16;  // lost contact (sign flip)
+  return 20_q16;
+}
+
+template <typename T>
+inline void opaque(T& v) {  // keeps input generation out of the measured span
+  asm volatile("" : "+m"(v));
+}
+
+}  // namespace
+
+int main() {
+  constexpr int kN = 400;
+  Step s;
+  std::int32_t sink = 0;
+
+  for (int k = 0; k < kN; ++k) {
+    bench_begin();
+    bench_end();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    Wrench6 raw{};
+    raw[2] = profile(k % 200) + noise(40000);
+    raw[0] = noise(20000);
+    raw[1] = noise(20000);
+    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    opaque(raw);
+    opaque(flange);
+    bench_begin();
+    q16 u = control_step(s, raw, flange);
+    bench_end();
+    opaque(u);
+    sink ^= u.raw();
+  }
+  bench_group();
+
+  control::reset(s.st);
+  for (int k = 0; k < kN; ++k) {
+    q16 f = profile(k % 200) + noise(40000);
+    q16 lim = 0.3_q16;
+    opaque(f);
+    opaque(lim);
+    bench_begin();
+    q16 u = control::update(s.pid, s.st, s.f_ref, f, lim).u;
+    bench_end();
+    opaque(u);
+    sink ^= u.raw();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    Wrench6 raw{};
+    raw[2] = profile(k % 200) + noise(40000);
+    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    opaque(raw);
+    opaque(flange);
+    bench_begin();
+    q16 f = belt_normal_force(s, raw, flange);
+    bench_end();
+    opaque(f);
+    sink ^= f.raw();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    opaque(flange);
+    bench_begin();
+    Rot3 r = sensing::sensor_rotation(s.grav, flange);
+    bench_end();
+    opaque(r);
+    sink ^= r.m[1][2].raw();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    Rot3 r = sensing::sensor_rotation(s.grav, Pose6{0_q16, 0_q16, 0_q16, q16::from_int(k % 90), 45_q16 + noise(200000), 10_q16});
+    opaque(r);
+    bench_begin();
+    Wrench6 g = sensing::gravity_load(s.grav, r);
+    bench_end();
+    opaque(g);
+    sink ^= g[4].raw();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    q16 abs_e = fx::abs(profile(k % 200) + noise(40000) - s.f_ref);
+    opaque(abs_e);
+    bench_begin();
+    q16 lim = control::correction_limit(s.sg, abs_e);
+    bench_end();
+    opaque(lim);
+    sink ^= lim.raw();
+  }
+  bench_group();
+
+  semihost::puts("bench: control step output checksum ");
+  semihost::put_hex(static_cast<std::uint32_t>(sink));
+  semihost::puts("\n");
+  return 0;
+}

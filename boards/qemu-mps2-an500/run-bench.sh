@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Exact guest-instruction counts per call of each benchmark group in bench.elf, counted by the
+# benchcount TCG plugin under qemu-system-arm -M mps2-an500 (-icount shift=0: deterministic).
+#   run-bench.sh BENCH_ELF BENCHCOUNT_SO [BUDGET]
+# Prints one line per group, net of the empty bracket (group 0), and fails when the worst-case
+# full control step (group 1) exceeds BUDGET instructions.
+set -euo pipefail
+ELF=$1; PLUGIN=$2; BUDGET=${3:-2000}
+QEMU=${BF_QEMU_ARM:-qemu-system-arm}
+addr() { arm-none-eabi-nm "$ELF" | awk -v s="$1" '$3==s{print "0x"$1}'; }
+B=$(addr bench_begin); E=$(addr bench_end); G=$(addr bench_group)
+[ -n "$B" ] && [ -n "$E" ] && [ -n "$G" ] || { echo "run-bench: markers missing in $ELF" >&2; exit 2; }
+LOG=$(mktemp); trap 'rm -f "$LOG"' EXIT
+set +e
+"$QEMU" -M mps2-an500 -nographic -monitor none -serial none -semihosting-config enable=on,target=native \
+  -icount shift=0 -plugin "$PLUGIN,begin=$B,end=$E,group=$G" -d plugin -D "$LOG" -kernel "$ELF"
+rc=$?
+set -e
+[ $rc -eq 0 ] || { echo "run-bench: image exited with $rc" >&2; cat "$LOG" >&2; exit 2; }
+awk -v budget="$BUDGET" '
+  /^benchcount: group/ {
+    for (i = 1; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
+    g = $3 + 0; sub(":", "", g); n[g] = v["n"]; mn[g] = v["min"]; mx[g] = v["max"]; me[g] = v["mean"]; ng = g + 1
+  }
+  END {
+    split("empty bracket|full control step (grav+frame+limit+FC1+FC2+PID)|control::update (FC1+FC2+PID+clamp)|sensing::compensate (gravity + belt frame)|  of which sensing::sensor_rotation|  of which sensing::gravity_load|control::correction_limit (speed gain)", name, "|")
+    if (ng < 7) { print "run-bench: expected 7 groups, got " ng; exit 2 }
+    base = me[0]
+    printf "Cortex-M7 instructions per call (mps2-an500, benchcount plugin), net of the empty bracket (%.1f):\n", base
+    printf "  %-52s %6s %8s %8s %8s\n", "group", "n", "min", "mean", "max"
+    for (g = 1; g < ng; g++)
+      printf "  %-52s %6d %8d %8.1f %8d\n", name[g + 1], n[g], mn[g] - mn[0], me[g] - base, mx[g] - mn[0]
+    worst = mx[1] - mn[0]
+    if (worst > budget) { printf "FAIL: worst full step %d > budget %d instructions\n", worst, budget; exit 1 }
+    printf "ok: worst full step %d <= budget %d instructions (%.1f%% of budget)\n", worst, budget, 100 * worst / budget
+  }' "$LOG"
