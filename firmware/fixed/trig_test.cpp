@@ -54,8 +54,9 @@ TEST(Trig, KnownValues) {
 }
 
 TEST(Trig, SymmetryOddAndEven) {
-  for (std::int32_t raw = 1; raw < (32767 << 16); raw += 99991) {
-    const q16 a = q16::from_raw(raw);
+  // int64 counter: an int32 one overflows on its last step (UB; at -O2 on the target an endless loop).
+  for (std::int64_t raw = 1; raw < (std::int64_t{32767} << 16); raw += 99991) {
+    const q16 a = q16::from_raw(static_cast<std::int32_t>(raw));
     const SinCos p = sincos_deg(a), m = sincos_deg(-a);
     LONGS_EQUAL(p.sin.raw(), -m.sin.raw());  // bit-exact: the fold makes -a take a's path
     LONGS_EQUAL(p.cos.raw(), m.cos.raw());
