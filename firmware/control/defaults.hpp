@@ -20,11 +20,11 @@ namespace tables {
 // medium |e| -> smaller Kp to prevent overshoot, smallest when |ec| is large; small |e| -> small Kp.
 inline constexpr RuleTable kDkp{{
     {PB, PB, PB, PB, PB, PM, PM},  // e NB
-    {ZO, PS, PS, PS, PS, ZO, NS},  // e NM
-    {ZO, ZO, ZO, ZO, ZO, NS, NS},  // e NS
-    {NS, ZO, ZO, ZO, ZO, ZO, NS},  // e ZO
-    {NS, NS, ZO, ZO, ZO, ZO, ZO},  // e PS
-    {NS, ZO, PS, PS, PS, PS, ZO},  // e PM
+    {PB, PB, PM, PM, PM, PS, PS},  // e NM
+    {PB, PM, PM, PM, PM, PS, PS},  // e NS
+    {PS, PS, PM, PM, PM, PS, PS},  // e ZO
+    {PS, PS, PM, PM, PM, PM, PB},  // e PS
+    {PS, PS, PM, PM, PM, PB, PB},  // e PM
     {PM, PM, PB, PB, PB, PB, PB},  // e PB
 }};
 // Table 1 dKi: large |e| -> Ki = 0 (NB cancels Ki0: no integral saturation); medium |e| -> smaller
@@ -41,13 +41,13 @@ inline constexpr RuleTable kDki{{
 // Table 1 dKd: large |e| -> larger Kd to prevent overshoot; medium |e| -> medium Kd; small |e| ->
 // medium Kd when |ec| is small, smaller Kd when |ec| is large.
 inline constexpr RuleTable kDkd{{
-    {PM, PB, PB, PB, PB, PB, PM},
-    {PS, PS, PM, PM, PM, PS, PS},
-    {NS, ZO, PS, PS, PS, ZO, NS},
-    {NS, ZO, PS, PS, PS, ZO, NS},
-    {NS, ZO, PS, PS, PS, ZO, NS},
-    {PS, PS, PM, PM, PM, PS, PS},
-    {PM, PB, PB, PB, PB, PB, PM},
+    {PM, PB, PB, PB, PB, PB, PM},  // e NB
+    {PM, PM, PB, PB, PB, PM, PM},  // e NM
+    {PS, PM, PB, PB, PB, PM, PS},  // e NS
+    {PS, PM, PB, PB, PB, PM, PS},  // e ZO
+    {PS, PM, PB, PB, PB, PM, PS},  // e PS
+    {PM, PM, PB, PB, PB, PM, PM},  // e PM
+    {PM, PB, PB, PB, PB, PB, PM},  // e PB
 }};
 // Table 2 (FC2) lambda_p: output terms NB..PB are 2.2..1.0 (the paper's order). Far beyond FC1's
 // domain and not yet converging -> the largest boost; converging fast -> a smaller one (brake).
@@ -100,6 +100,7 @@ constexpr FuzzyPidConfig default_fuzzy_pid_config() {
   c.gain_min = {-0.3_q16, 0_q16, -0.15_q16};
   c.gain_max = {0.98_q16, 0.48_q16, 0.65_q16};
   c.i_limit = 0.05_q16;
+  c.output_unit_mm = 0.1_q16;  // the PID sum is read in 0.1 mm (docs/controller.md, "Units")
   return c;
 }
 
@@ -116,12 +117,12 @@ constexpr FuzzyPidConfig fixed_gain_config(q16 kp, q16 ki, q16 kd) {
 }  // namespace bf::control
 
 namespace bf::control {
-// Speed gain loop defaults: 100 mm/s nominal correction speed (0.4 mm per 4 ms cycle), up to 3x
-// for large deviations (docs/controller.md).
+// Speed gain loop defaults: 10 mm/s nominal correction speed (0.04 mm per 4 ms cycle, 0.6 N per
+// cycle on a 15 N/mm wheel), up to 3x for large deviations (docs/controller.md).
 constexpr SpeedGainConfig default_speed_gain_config() {
   SpeedGainConfig c{};
   c.enabled = true;
-  c.v_base_mm_s = 100_q16;
+  c.v_base_mm_s = 10_q16;
   c.tc_us = 4000;
   c.abs_e = make_axis({0_q16, 1_q16, 2_q16, 4_q16, 6_q16, 9_q16, 12_q16});
   c.lambda_v = {1_q16, 1_q16, 1.2_q16, 1.5_q16, 2_q16, 2.5_q16, 3_q16};

@@ -77,19 +77,36 @@ TEST(DefaultRules, LargeErrorRaisesKpAndKd) {
   }
 }
 
-// Small |e| and small |ec|: Kp near its base value (within the PS increment), exactly Kp0 at the
-// origin; Ki near Ki0 there too so the steady-state error is removed.
-TEST(DefaultRules, SmallErrorKeepsBaseGains) {
-  const q16 ps_e = kCfg.fc1_e.points[PS], ps_ec = kCfg.fc1_ec.points[PS];
-  LONGS_EQUAL(0, fc1(kCfg.dkp, q16::zero(), q16::zero()).raw());
-  LONGS_EQUAL(0, fc1(kCfg.dki, q16::zero(), q16::zero()).raw());
+// Small |e| (and small |ec|): "the smaller Kp and Ki are chosen": Kp no larger than what a large error
+// gets and below the PB increment reserved for large errors; Ki within one PS step of Ki0 and > 0, so
+// the steady-state error is still integrated away. Medium |e|: Kp no larger than for a large error.
+TEST(DefaultRules, SmallAndMediumErrorsKeepKpModerate) {
+  const q16 ps_e = kCfg.fc1_e.points[PS], ps_ec = kCfg.fc1_ec.points[PS], edge = kCfg.fc1_e.points[PB];
   for (int i = -20; i <= 20; ++i)
     for (int j = -20; j <= 20; ++j) {
       const q16 e = q16::from_raw(static_cast<std::int32_t>((std::int64_t{ps_e.raw()} * i) / 20));
       const q16 ec = q16::from_raw(static_cast<std::int32_t>((std::int64_t{ps_ec.raw()} * j) / 20));
-      CHECK(bf::fx::abs(fc1(kCfg.dkp, e, ec)) <= kCfg.dkp.singletons[PS]);
+      const q16 dkp = fc1(kCfg.dkp, e, ec);
+      CHECK(bf::fx::abs(dkp) <= kCfg.dkp.singletons[PM]);
+      CHECK(dkp <= fc1(kCfg.dkp, edge, ec) && dkp <= fc1(kCfg.dkp, -edge, ec));
       CHECK(bf::fx::abs(fc1(kCfg.dki, e, ec)) <= kCfg.dki.singletons[PS]);
+      CHECK(kCfg.base.ki + fc1(kCfg.dki, e, ec) > q16::zero());
     }
+  const q16 pm = kCfg.fc1_e.points[PM];
+  for (int k = -kEcSteps; k <= kEcSteps; ++k) {
+    CHECK(fc1(kCfg.dkp, pm, ec_at(k)) <= fc1(kCfg.dkp, edge, ec_at(k)));
+    CHECK(fc1(kCfg.dkp, -pm, ec_at(k)) <= fc1(kCfg.dkp, -edge, ec_at(k)));
+  }
+}
+
+// Small |e|: "when |ec| is larger, smaller Kd; when |ec| is smaller, medium Kd".
+TEST(DefaultRules, SmallErrorKdFallsWithLargeEc) {
+  const q16 ec_edge = kCfg.fc1_ec.points[PB];
+  for (int i = -8; i <= 8; ++i) {
+    const q16 e = q16::from_raw(static_cast<std::int32_t>((std::int64_t{kCfg.fc1_e.points[PS].raw()} * i) / 8));
+    CHECK(fc1(kCfg.dkd, e, q16::zero()) >= fc1(kCfg.dkd, e, ec_edge));
+    CHECK(fc1(kCfg.dkd, e, q16::zero()) >= fc1(kCfg.dkd, e, -ec_edge));
+  }
 }
 
 // FC1 alone stays within the paper's gain ranges: Kp0 + dKp, Ki0 + dKi, Kd0 + dKd inside gain_min..max.

@@ -63,15 +63,16 @@ FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 
   if (i_new > i_lim) i_new = i_lim;
   if (i_new < -i_lim) i_new = -i_lim;
 
+  // The sum is in controller units; the correction is that times output_unit_mm, clamped in mm.
   const q16 limit = fx::abs(u_limit);
   const auto i_q16 = [](std::int64_t v) { return q16::from_raw(fx::detail::sat32(fx::detail::shr_round(v, 32))); };
-  q16 u = o.p_term + i_q16(i_new) + o.d_term;
+  q16 u = (o.p_term + i_q16(i_new) + o.d_term) * c.output_unit_mm;
   if (u > limit || u < -limit) {
     o.saturated = true;
     // Conditional integration: keep the old integral when integrating pushes further into the clamp.
     const bool pushes_out = (u > limit && ke.raw() > 0) || (u < -limit && ke.raw() < 0);
     if (pushes_out) i_new = s.i_q48;
-    u = fx::clamp(o.p_term + i_q16(i_new) + o.d_term, -limit, limit);
+    u = fx::clamp((o.p_term + i_q16(i_new) + o.d_term) * c.output_unit_mm, -limit, limit);
   }
   s.i_q48 = i_new;
   o.i_term = i_q16(i_new);
@@ -90,6 +91,7 @@ bool valid(const FuzzyPidConfig& c) {
   if (!(c.delta_off < c.delta_on) || c.delta_off < q16::zero()) return false;
   if (c.gain_max.kp < c.gain_min.kp || c.gain_max.ki < c.gain_min.ki || c.gain_max.kd < c.gain_min.kd) return false;
   if (c.i_limit < q16::zero()) return false;
+  if (c.output_unit_mm <= q16::zero() || q16::from_int(10) < c.output_unit_mm) return false;
   if (c.tc_us == 0 || c.tc_us > 100000) return false;
   return static_cast<std::uint8_t>(c.mode) <= static_cast<std::uint8_t>(TuningMode::Dual);
 }

@@ -7,9 +7,12 @@
 //   Switch (eq. 13, with hysteresis): on when |e| >= delta_on, off when |e| < delta_off
 //   FC2(e, ec) -> lambda_p, lambda_d when on          (Table 2, domains e +-18, ec +-21)
 //   Kp = Kp0 + lambda_p dKp, Ki = Ki0 + dKi, Kd = Kd0 + lambda_d dKd   (eq. 15; lambda = 1 when off: eq. 14)
-//   u  = Kp e + I + Kd d                              (eq. 4)
+//   u  = (Kp e + I + Kd d) * output_unit_mm           (eq. 4)
 // where u is the per-cycle position correction along the belt normal (mm; positive = into the belt,
-// the robot integrates it), I accumulates Ki*tc*e with tc in seconds (integrating Ki*e rather than
+// the robot integrates it). The paper's gains are dimensionless: their PID sum is read in units of
+// output_unit_mm (default 0.1 mm), the one reading under which the paper's gains, a realistic
+// contact-wheel stiffness (15 N/mm) and Fig. 8 agree (docs/controller.md). I accumulates Ki*tc*e
+// with tc in seconds (integrating Ki*e rather than
 // storing sum(e) makes gain changes bumpless), and d = -(F[k] - F[k-1]) is the derivative on the
 // measurement (no kick on set-point steps). docs/controller.md explains this choice of units: it is
 // the one under which the paper's Fig. 8 ordering follows from the §4.2 loop.
@@ -49,7 +52,8 @@ struct FuzzyPidConfig {
 
   // Scheduled gains are clamped to these ranges (FC2 may exceed FC1's own range, up to here).
   PidGains gain_min{}, gain_max{};
-  q16 i_limit{};  // |I| limit, mm per cycle
+  q16 i_limit{};  // |I| limit, controller units (times output_unit_mm: mm per cycle)
+  q16 output_unit_mm = q16::one();  // mm of correction per unit of the PID sum (defaults.hpp: 0.1)
 };
 
 struct FuzzyPidState {
@@ -62,7 +66,7 @@ struct FuzzyPidState {
 
 // What one update computed: the correction and every intermediate a plot or test wants.
 struct FuzzyPidOutput {
-  q16 u{};        // mm per cycle, clamped to +-u_limit
+  q16 u{};        // mm per cycle, clamped to +-u_limit (the terms below are in controller units)
   q16 e{}, ec{};  // N, N per cycle
   q16 dkp{}, dki{}, dkd{};
   q16 lambda_p = q16::one(), lambda_d = q16::one();
@@ -78,6 +82,7 @@ void reset(FuzzyPidState& s);
 void set_integral(FuzzyPidState& s, q16 i_term);
 
 // One control cycle. u_limit > 0 is this cycle's correction limit (mm per cycle).
+// Output u in mm per cycle; p_term, i_term, d_term in controller units (u = sum * output_unit_mm).
 FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 f_meas, q16 u_limit);
 
 // Structural validation of a configuration: axes valid, rule tables valid, hysteresis ordered,

@@ -18,11 +18,13 @@ namespace {
 
 constexpr double kLsb = 1.0 / 65536.0;
 
-// Kp 0.5, Ki 2, Kd 0.25, tc 4 ms, generous limits: Ki*tc*e = 0.008 mm per cycle per N.
+// Kp 0.5, Ki 2, Kd 0.25, tc 4 ms, generous limits: Ki*tc*e = 0.008 mm per cycle per N. One output
+// unit = 1 mm so the arithmetic reads directly in mm (OutputUnitScalesTheSum tests the unit).
 FuzzyPidConfig round_pid() {
   FuzzyPidConfig c = fixed_gain_config(0.5_q16, 2_q16, 0.25_q16);
   c.tc_us = 4000;
   c.i_limit = 100_q16;
+  c.output_unit_mm = q16::one();
   return c;
 }
 
@@ -30,8 +32,8 @@ const q16 kBig = 1000_q16;  // u_limit that never clamps
 
 // The same without D, for tests that jump the error and look at P and I alone.
 FuzzyPidConfig round_pi() {
-  FuzzyPidConfig c = fixed_gain_config(0.5_q16, 2_q16, 0_q16);
-  c.i_limit = 100_q16;
+  FuzzyPidConfig c = round_pid();
+  c.base.kd = c.gain_min.kd = c.gain_max.kd = q16::zero();
   return c;
 }
 
@@ -173,21 +175,43 @@ TEST(FuzzyPid, BumplessWhenGainsChange) {
   LONGS_EQUAL(u_before.raw(), o.u.raw());
   FuzzyPidConfig b = fixed_gain_config(0.9_q16, 0.1_q16, 0.6_q16);
   b.i_limit = a.i_limit;
+  b.output_unit_mm = a.output_unit_mm;  // (a different output unit is a different controller, not a gain change)
   LONGS_EQUAL(u_before.raw(), step_e(b, s, q16::zero()).u.raw());
   FuzzyPidConfig d = default_fuzzy_pid_config();
   d.i_limit = a.i_limit;
+  d.output_unit_mm = a.output_unit_mm;
   LONGS_EQUAL(u_before.raw(), step_e(d, s, q16::zero()).u.raw());
   // With an error present, doubling Ki after 50 cycles adds one new increment Ki_new * tc * e = 0.016 mm,
   // not the jump (Ki_new - Ki_old) * tc * sum(e) = 0.4 mm of the textbook Ki * sum(e) form.
-  FuzzyPidConfig k1 = fixed_gain_config(0_q16, 2_q16, 0_q16);
-  k1.i_limit = a.i_limit;
-  FuzzyPidConfig k2 = fixed_gain_config(0_q16, 4_q16, 0_q16);
-  k2.i_limit = a.i_limit;
+  FuzzyPidConfig k1 = a;
+  k1.base = k1.gain_min = k1.gain_max = {0_q16, 2_q16, 0_q16};
+  FuzzyPidConfig k2 = k1;
+  k2.base = k2.gain_min = k2.gain_max = {0_q16, 4_q16, 0_q16};
   FuzzyPidState t{};
   FuzzyPidOutput prev{};
   for (int k = 0; k < 50; ++k) prev = step_e(k1, t, 1_q16);
   const auto next = step_e(k2, t, 1_q16);
   DOUBLES_EQUAL(0.016, next.u.to_double() - prev.u.to_double(), 2 * kLsb);
+}
+
+// u = (P + I + D) * output_unit_mm, clamped in mm; the terms stay in controller units.
+TEST(FuzzyPid, OutputUnitScalesTheSum) {
+  FuzzyPidConfig c = round_pid();
+  c.output_unit_mm = 0.1_q16;
+  FuzzyPidState s{};
+  auto o = step_e(c, s, 1_q16);
+  DOUBLES_EQUAL(0.5, o.p_term.to_double(), 0.0);
+  DOUBLES_EQUAL(0.1 * (0.5 + 0.008), o.u.to_double(), 1.5 * kLsb);
+  o = step_e(c, s, 10_q16, 0.3_q16);  // sum 5.0 + I + D (units) = 0.5.. mm > 0.3 mm
+  CHECK(o.saturated);
+  LONGS_EQUAL((0.3_q16).raw(), o.u.raw());
+  o = step_e(c, s, 4_q16, 1_q16);  // D = -0.25 * 6 = -1.5, P = 2, I ~ 0.016: sum ~ 0.52 units = 0.052 mm
+  CHECK_FALSE(o.saturated);
+  DOUBLES_EQUAL(0.1 * (o.p_term.to_double() + o.i_term.to_double() + o.d_term.to_double()), o.u.to_double(), 2 * kLsb);
+  // set_integral is in controller units too.
+  FuzzyPidState t{};
+  set_integral(t, 0.5_q16);
+  DOUBLES_EQUAL(0.05, step_e(c, t, q16::zero()).u.to_double(), kLsb);
 }
 
 TEST(FuzzyPid, ResetAndSetIntegral) {
@@ -331,6 +355,13 @@ TEST(FuzzyPid, ValidRejectsBrokenConfigs) {
   c.tc_us = 100001;
   CHECK_FALSE(valid(c));
   c.tc_us = 100000;
+  CHECK(valid(c));
+  c = good;
+  c.output_unit_mm = q16::zero();
+  CHECK_FALSE(valid(c));
+  c.output_unit_mm = 10_q16 + q16::from_raw(1);
+  CHECK_FALSE(valid(c));
+  c.output_unit_mm = 10_q16;
   CHECK(valid(c));
   c = good;
   c.mode = static_cast<TuningMode>(3);

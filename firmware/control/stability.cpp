@@ -25,12 +25,13 @@ q16 max_effective_kp(const FuzzyPidConfig& c) {
 StabilityVerdict check_stability(const FuzzyPidConfig& c, q16 stiffness_n_per_mm, q16 margin) {
   StabilityVerdict v;
   v.kp_eff_max = max_effective_kp(c);
-  if (stiffness_n_per_mm <= q16::zero()) return v;
-  v.bound = q16::from_int(2) / stiffness_n_per_mm;
+  const q16 l = stiffness_n_per_mm * c.output_unit_mm;  // N per output unit
+  if (l <= q16::zero()) return v;
+  v.bound = q16::from_int(2) / l;
   v.ratio = v.kp_eff_max / v.bound;
   // Decided exactly in 64 bits (K L is Q32), not on the rounded ratio; strict as eq. 21: K L = 2 is
   // a pole on the unit circle, an undamped oscillation.
-  const std::int64_t kl = std::int64_t{v.kp_eff_max.raw()} * stiffness_n_per_mm.raw();
+  const std::int64_t kl = std::int64_t{v.kp_eff_max.raw()} * l.raw();
   const std::int64_t limit = (std::int64_t{2} * (q16::one() - margin).raw()) << 16;
   v.stable = kl < limit;
   return v;

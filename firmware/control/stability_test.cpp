@@ -20,12 +20,17 @@ q16 max_used(const FuzzyOutput& o) {
   return m;
 }
 const q16 kLsb = q16::from_raw(1);
+// Output unit 1 mm: the stiffness passed in is then the loop gain L directly.
+FuzzyPidConfig unit_mm(FuzzyPidConfig c) {
+  c.output_unit_mm = q16::one();
+  return c;
+}
 }  // namespace
 
 TEST_GROUP(Stability){};
 
 TEST(Stability, FixedGainBoundIsExact) {
-  const FuzzyPidConfig c = fixed_gain_config(0.5_q16, 0.2_q16, 0.1_q16);
+  const FuzzyPidConfig c = unit_mm(fixed_gain_config(0.5_q16, 0.2_q16, 0.1_q16));
   LONGS_EQUAL((0.5_q16).raw(), max_effective_kp(c).raw());
   // K L = 2 exactly is the marginal case (a pole on the unit circle): not stable. One LSB less stiffness is.
   CHECK_FALSE(check_stability(c, 4_q16, q16::zero()).stable);
@@ -39,22 +44,33 @@ TEST(Stability, FixedGainBoundIsExact) {
   DOUBLES_EQUAL(0.5, v.ratio.to_double(), 1e-4);
 }
 
+// The PID sum is read in output units of output_unit_mm, so the loop gain is L_p * output_unit_mm.
+TEST(Stability, OutputUnitScalesTheStiffness) {
+  FuzzyPidConfig c = fixed_gain_config(0.5_q16, 0.2_q16, 0.1_q16);
+  c.output_unit_mm = 0.125_q16;  // exact in Q15.16, so 32 N/mm is exactly L = 4
+  CHECK_FALSE(check_stability(c, 32_q16, q16::zero()).stable);
+  CHECK(check_stability(c, 32_q16 - kLsb * 8, q16::zero()).stable);  // L = L_p * unit is itself Q16: 8 LSB -> 1
+  DOUBLES_EQUAL(1.0, check_stability(c, 16_q16, q16::zero()).bound.to_double(), 1e-9);  // 2 / (16 * 0.125)
+}
+
 TEST(Stability, NonPositiveStiffnessIsNeverStable) {
-  const FuzzyPidConfig c = fixed_gain_config(0.1_q16, 0.2_q16, 0.1_q16);
+  const FuzzyPidConfig c = unit_mm(fixed_gain_config(0.1_q16, 0.2_q16, 0.1_q16));
   CHECK_FALSE(check_stability(c, q16::zero(), q16::zero()).stable);
   CHECK_FALSE(check_stability(c, -1_q16, q16::zero()).stable);
 }
 
-// The paper's Fig. 8 controllers on the §4.2 loop's nominal stiffness (1.5 N/mm): all stable; PID A's
-// larger Kp is the first to go unstable as the contact stiffens.
+// The paper's Fig. 8 controllers at a loop gain L = 1.5 N per output unit (the §4.2 loop's nominal
+// contact): all stable with margin; PID A's larger Kp is the first to go unstable as L grows.
 TEST(Stability, PaperControllers) {
   const q16 lp = 1.5_q16;
-  const FuzzyPidConfig a = fixed_gain_config(0.35_q16, 0.2_q16, 0.1_q16);
-  const FuzzyPidConfig b = fixed_gain_config(0.1_q16, 0.2_q16, 0.15_q16);
-  FuzzyPidConfig fc1 = default_fuzzy_pid_config();
+  const FuzzyPidConfig a = unit_mm(fixed_gain_config(0.35_q16, 0.2_q16, 0.1_q16));
+  const FuzzyPidConfig b = unit_mm(fixed_gain_config(0.1_q16, 0.2_q16, 0.15_q16));
+  FuzzyPidConfig fc1 = unit_mm(default_fuzzy_pid_config());
   fc1.mode = TuningMode::Fc1;
-  const FuzzyPidConfig dual = default_fuzzy_pid_config();
+  const FuzzyPidConfig dual = unit_mm(default_fuzzy_pid_config());
   for (const FuzzyPidConfig* c : {&a, &b, static_cast<const FuzzyPidConfig*>(&fc1), &dual}) CHECK(check_stability(*c, lp, 0.1_q16).stable);
+  // The same with the defaults' own output unit on a 15 N/mm contact wheel.
+  CHECK(check_stability(default_fuzzy_pid_config(), 15_q16, 0.1_q16).stable);
   CHECK(check_stability(a, 5.7_q16, q16::zero()).stable);        // 0.35 * 5.7 = 1.995
   CHECK_FALSE(check_stability(a, 5.72_q16, q16::zero()).stable);  // 2.002
   CHECK(check_stability(b, 19.9_q16, q16::zero()).stable);

@@ -13,6 +13,7 @@ namespace {
 int run_step_cmd(const bf::cli::Args& args) {
   bf::experiments::StepSetup setup;
   std::string out_dir;
+  bool tune = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto next = [&]() -> std::string {
@@ -22,8 +23,11 @@ int run_step_cmd(const bf::cli::Args& args) {
     if (a == "--help") {
       std::printf(
           "usage: beltforce step [--fref N] [--cycle-ms 4|12] [--stiffness N/mm] [--td-ms T] [--duration S] [--out DIR]\n"
+          "                      [--tune-pid]\n"
           "Step response of PID A, PID B, FC1 fuzzy PID and dual fuzzy PID on the paper's section 4.2 loop.\n"
-          "Prints overshoot, rise and settling times; with --out writes step.csv and step.png there.\n");
+          "Prints overshoot, rise and settling times; with --out writes step.csv and step.png there.\n"
+          "--tune-pid: grid-search the fixed gains (Ki = Ki0) with the smallest ITAE, overshoot <= 10 %%\n"
+          "            (how the 'traditional PID' of beltforce sim cell was chosen).\n");
       return 0;
     } else if (a == "--fref") setup.f_ref = std::stod(next());
     else if (a == "--cycle-ms") { setup.plant.cycle_s = std::stod(next()) / 1000.0; setup.plant.t_s = setup.plant.cycle_s; }
@@ -31,7 +35,16 @@ int run_step_cmd(const bf::cli::Args& args) {
     else if (a == "--td-ms") setup.plant.t_d = std::stod(next()) / 1000.0;
     else if (a == "--duration") setup.duration_s = std::stod(next());
     else if (a == "--out") out_dir = next();
+    else if (a == "--tune-pid") tune = true;
     else throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
+  }
+  if (tune) {
+    auto speed = bf::control::default_speed_gain_config();
+    speed.tc_us = static_cast<std::uint32_t>(setup.plant.cycle_s * 1e6 + 0.5);
+    const auto g = bf::experiments::tune_fixed_gain(setup, speed);
+    std::printf("best fixed gains: Kp %.2f, Ki %.2f, Kd %.2f (ITAE %.4f N*s^2, overshoot %.1f %%)\n", g.kp, g.ki, g.kd,
+                g.itae, g.overshoot_pct);
+    return 0;
   }
   auto ctrls = bf::experiments::fig8_controllers();
   std::vector<bf::experiments::StepTrace> traces;

@@ -75,4 +75,22 @@ std::vector<NamedController> fig8_controllers() {
   return v;
 }
 
+TunedGains tune_fixed_gain(const StepSetup& setup, const control::SpeedGainConfig& speed_gain) {
+  TunedGains best;
+  best.itae = 1e300;
+  const double ki = control::default_fuzzy_pid_config().base.ki.to_double();
+  for (int i = 1; i <= 12; ++i) {
+    for (int j = 0; j <= 8; ++j) {
+      const double kp = 0.05 * i, kd = 0.05 * j;
+      const auto cfg = control::fixed_gain_config(q16::from_double(kp), q16::from_double(ki), q16::from_double(kd));
+      const StepTrace tr = run_step(cfg, &speed_gain, setup);
+      const StepMetrics m = measure(tr, setup);
+      double itae = 0;
+      for (std::size_t k = 0; k < tr.t.size(); ++k) itae += tr.t[k] * std::fabs(setup.f_ref - tr.force[k]) * setup.plant.cycle_s;
+      if (m.overshoot_pct <= 10.0 && itae < best.itae) best = {kp, ki, kd, itae, m.overshoot_pct};
+    }
+  }
+  return best;
+}
+
 }  // namespace bf::experiments

@@ -47,4 +47,12 @@ struct NamedController {
 // honest comparison, A and B with the same speed gain loop and the dual fuzzy PID without it.
 std::vector<NamedController> fig8_controllers();
 
+// The "traditional PID" of the comparisons: the fixed gains (Ki = Ki0, Kp and Kd on a 0.05 grid)
+// with the smallest ITAE on this step, speed gain loop on, overshoot <= 10 % — trial and error,
+// done systematically.
+struct TunedGains {
+  double kp = 0, ki = 0, kd = 0, itae = 0, overshoot_pct = 0;
+};
+TunedGains tune_fixed_gain(const StepSetup& setup, const control::SpeedGainConfig& speed_gain);
+
 }  // namespace bf::experiments

@@ -19,7 +19,7 @@ struct ForceLoopParams {
   double t_r = 0.0005;          // T_r: control algorithm lag (the paper: short enough to ignore)
   double t_s = 0.004;           // T_s: robot position loop, 4 ms (IPO_FAST) or 12 ms (IPO)
   double t_d = 0.004;           // T_d: sensing (1 kHz polling + filtering + compensation)
-  double stiffness = 1.5;       // L_p, N/mm (compliant contact wheel + belt)
+  double stiffness = 15.0;      // L_p, N/mm (rubber contact wheel + belt)
   int delay_cycles = 1;         // RSI: the correction sent in cycle k moves the robot from cycle k+1
   double substep_s = 0.0001;    // integration step
 };

@@ -1,0 +1,66 @@
+// One run of the simulated grinding cell: the firmware's cell loop (firmware/app/cell_loop:
+// state machine, supervisor, dual fuzzy PID, speed gain loop, selection matrix, limits) and its
+// contact-force perception (firmware/sensing/gravity_compensation) in lockstep with the process
+// model (blade, contact, removal), a robot model (RSI relative corrections through the position
+// loop lag and one cycle of transport delay) and a sensor model (contact wrench + tool gravity +
+// zero drift + noise, in the sensor frame, then quantised as the ATI driver delivers it).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "firmware/app/cell_config.hpp"
+#include "host-tools/lib/cell_sim/process_model.hpp"
+#include "host-tools/lib/cell_sim/scenario.hpp"
+
+namespace bf::cellsim {
+
+struct ControllerChoice {
+  std::string key;    // dual, fc1, traditional, pid_a, pid_b
+  std::string label;  // for tables and plots
+  bool speed_gain = true;
+};
+// Scenario's controllers x speed-gain setting, in a stable order.
+std::vector<ControllerChoice> controllers_of(const Scenario& sc);
+// The cell configuration a controller choice runs with (the defaults plus the scenario).
+app::CellConfig cell_config_for(const Scenario& sc, const ControllerChoice& c);
+
+struct CycleRecord {
+  double t, s_mm;
+  int state;
+  double f_ref, f_meas, f_true, correction_mm, u_limit_mm;
+  double kp, ki, kd, dkp, dki, dkd, lambda_p, lambda_d;
+  int fc2_on;
+  int fault;
+};
+
+struct RunMetrics {
+  double band_min = 0, band_max = 0;  // measured (compensated) normal force during the feed
+  double true_min = 0, true_max = 0;  // true contact force during the feed
+  double rms_error = 0, max_abs_error = 0;  // measured vs F_ref during the feed
+  double overshoot_pct = 0;           // first contact: peak over F_ref before the feed starts
+  double settle_s = -1;               // first contact -> |e| <= 5 % of F_ref for good
+  double removal_mean_mm = 0, removal_expected_mm = 0;
+  double removal_mean_error_pct = 0;  // |mean - expected| / expected (the paper's "average error")
+  double removal_mad_pct = 0;         // mean |h(s) - expected| / expected along the pass
+  double removal_min_mm = 0, removal_max_mm = 0;
+  int late_packets = 0;               // replies the robot would count late (lockstep: step time > cycle)
+  int fault_count = 0;
+  std::string first_fault = "none";
+  bool completed = false;             // the pass ran to its end and the cell retracted
+  double sim_s = 0, wall_s = 0;
+  double max_step_us = 0;             // slowest firmware step (host)
+};
+
+struct RunResult {
+  ControllerChoice controller;
+  std::vector<CycleRecord> trace;
+  std::vector<std::pair<double, double>> removal;  // (s_mm, depth_mm)
+  RunMetrics metrics;
+};
+
+// Runs one controller; `config` replaces cell_config_for(sc, c) when given (tuning studies).
+RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& c,
+                   const app::CellConfig* config = nullptr);
+
+}  // namespace bf::cellsim

@@ -1,0 +1,131 @@
+#include "host-tools/lib/cell_sim/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+namespace bf::cellsim {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+struct Field {
+  std::function<void(const std::string&)> set;
+};
+
+double parse_number(const std::string& v, double lo, double hi) {
+  std::size_t used = 0;
+  double d = 0;
+  try {
+    d = std::stod(v, &used);
+  } catch (...) {
+    throw std::invalid_argument("'" + v + "' is not a number");
+  }
+  if (used != v.size() || !std::isfinite(d)) throw std::invalid_argument("'" + v + "' is not a number");
+  if (d < lo || d > hi) {
+    std::ostringstream m;
+    m << v << " is outside [" << lo << ", " << hi << "]";
+    throw std::invalid_argument(m.str());
+  }
+  return d;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& origin, const std::string& base_dir) {
+  Scenario s;
+  std::map<std::string, Field> fields;
+  auto num = [&](const char* key, double& dst, double lo, double hi) {
+    fields[key] = {[&dst, lo, hi](const std::string& v) { dst = parse_number(v, lo, hi); }};
+  };
+  fields["name"] = {[&](const std::string& v) { s.name = v; }};
+  fields["profile"] = {[&](const std::string& v) {
+    s.profile_path = (!v.empty() && v[0] == '/') || base_dir.empty() ? v : base_dir + "/" + v;
+  }};
+  fields["cycle_ms"] = {[&](const std::string& v) {
+    const double d = parse_number(v, 4, 12);
+    if (d != 4 && d != 12) throw std::invalid_argument("the RSI cycle is 4 or 12 ms");
+    s.cycle_ms = static_cast<int>(d);
+  }};
+  num("f_ref_n", s.f_ref_n, 0, 30);
+  num("f_ref_ramp_n_s", s.f_ref_ramp_n_s, 0.1, 1000);
+  num("feed_speed_mm_s", s.feed_speed_mm_s, 0.5, 200);
+  num("belt_speed_m_s", s.belt_speed_m_s, 1, 60);
+  num("approach_gap_mm", s.approach_gap_mm, 0, 20);
+  num("dwell_s", s.dwell_s, 0, 10);
+  num("stiffness_n_mm", s.stiffness_n_mm, 0.05, 1000);
+  num("t_s_ms", s.t_s_ms, 0, 100);
+  num("t_d_ms", s.t_d_ms, 0, 100);
+  fields["delay_cycles"] = {[&](const std::string& v) { s.delay_cycles = static_cast<int>(parse_number(v, 0, 10)); }};
+  num("deviation_mm", s.deviation_mm, 0, 2);
+  num("positioning_error_mm", s.positioning_error_mm, 0, 2);
+  num("sensor_noise_n", s.sensor_noise_n, 0, 10);
+  num("residual_mean_n", s.residual_mean_n, -10, 10);
+  num("process_noise_n", s.process_noise_n, 0, 10);
+  num("tool_mass_kg", s.tool_mass_kg, 0, 20);
+  num("presentation_b_deg", s.presentation_b_deg, -90, 90);
+  num("removal_at_ref_mm", s.removal_at_ref_mm, 1e-6, 5);
+  num("contact_length_mm", s.contact_length_mm, 0.1, 100);
+  num("max_total_correction_mm", s.max_total_correction_mm, 0.1, 100);
+  fields["seed"] = {[&](const std::string& v) { s.seed = static_cast<std::uint64_t>(parse_number(v, 0, 4e9)); }};
+  fields["speed_gain"] = {[&](const std::string& v) {
+    if (v != "on" && v != "off" && v != "both") throw std::invalid_argument("speed_gain is on, off or both");
+    s.speed_gain = v;
+  }};
+  fields["controllers"] = {[&](const std::string& v) {
+    s.controllers.clear();
+    std::stringstream ss(v);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      item = trim(item);
+      if (item != "dual" && item != "fc1" && item != "traditional" && item != "pid_a" && item != "pid_b")
+        throw std::invalid_argument("unknown controller '" + item + "' (dual, fc1, traditional, pid_a, pid_b)");
+      s.controllers.push_back(item);
+    }
+    if (s.controllers.empty()) throw std::invalid_argument("no controller named");
+  }};
+
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    line = trim(line);
+    if (line.empty()) continue;
+    const auto eq = line.find('=');
+    const std::string where = origin + ":" + std::to_string(n) + ": ";
+    if (eq == std::string::npos) throw ScenarioError(where + "expected 'key = value', got '" + line + "'");
+    const std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
+    auto it = fields.find(key);
+    if (it == fields.end()) throw ScenarioError(where + "unknown key '" + key + "' (docs/cell-simulation.md lists them)");
+    if (value.empty()) throw ScenarioError(where + "key '" + key + "': missing value");
+    try {
+      it->second.set(value);
+    } catch (const std::exception& ex) {
+      throw ScenarioError(where + "key '" + key + "': " + ex.what());
+    }
+  }
+  if (s.profile_path.empty()) throw ScenarioError(origin + ": no 'profile' given (the blade profile CSV)");
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw ScenarioError(path + ": cannot open scenario file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const auto slash = path.find_last_of('/');
+  return parse_scenario(ss.str(), path, slash == std::string::npos ? "." : path.substr(0, slash));
+}
+
+}  // namespace bf::cellsim

@@ -1,0 +1,56 @@
+// A cell-simulation scenario: what is ground, how, and with which controllers. Read from a
+// `key = value` text file (docs/cell-simulation.md lists every key with its unit and default);
+// unknown keys and bad values are refused with the file, line and key at fault.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bf::cellsim {
+
+struct Scenario {
+  std::string name = "default";
+  std::string profile_path;            // blade profile CSV (resolved relative to the scenario file)
+  int cycle_ms = 4;                    // RSI cycle: 4 or 12
+  double f_ref_n = 15.0;               // reference contact force
+  double f_ref_ramp_n_s = 20.0;        // reference ramp after first contact
+  double feed_speed_mm_s = 20.0;       // blade feed along the path
+  double belt_speed_m_s = 20.0;        // abrasive belt surface speed
+  double approach_gap_mm = 1.0;        // blade starts this far off the wheel
+  double dwell_s = 1.0;                // in FORCE before the feed starts (force settles)
+  // contact (docs/controller.md: the plant that reproduces Fig. 8)
+  double stiffness_n_mm = 15.0;        // L_p of contact wheel + belt at the profile's scale 1
+  double t_s_ms = 4.0;                 // robot position-loop lag
+  double t_d_ms = 4.0;                 // sensing lag (beyond the firmware's own filter)
+  int delay_cycles = 1;                // RSI transport delay
+  // disturbances
+  double deviation_mm = 0.2;           // blade manufacturing deviation from nominal (peak)
+  double positioning_error_mm = 0.05;  // robot positioning error along the normal (peak)
+  double sensor_noise_n = 0.1;         // white noise on each force channel (ATI Mini45 class)
+  double residual_mean_n = -0.19;      // compensation residual at rest: the paper's Fig. 2 mean
+  double process_noise_n = 0.3;        // grinding force fluctuation (grit, belt joint), band-limited
+  // tool and gravity (the sensor emulator adds these; the firmware compensates them)
+  double tool_mass_kg = 0.85;          // blade + holder beyond the sensor
+  double presentation_b_deg = 30.0;    // tool orientation B while grinding (the profile's slope adds to it)
+  // removal (Preston-type, calibrated: removal_at_ref_mm at 15 N, 20 m/s belt, 20 mm/s feed)
+  double removal_at_ref_mm = 0.0362;
+  double contact_length_mm = 4.0;      // contact patch along the feed: removal averages force over it
+  // limits the robot side must allow for this soft wheel (POSCORR)
+  double max_total_correction_mm = 5.0; 
+  std::uint64_t seed = 1;
+  std::vector<std::string> controllers{"dual", "fc1", "traditional", "pid_a", "pid_b"};
+  std::string speed_gain = "on";       // on | off | both
+};
+
+struct ScenarioError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Parses a scenario file; throws ScenarioError("FILE:LINE: key 'x': message").
+Scenario load_scenario(const std::string& path);
+// Parses scenario text (for tests); `origin` names the source in messages.
+Scenario parse_scenario(const std::string& text, const std::string& origin, const std::string& base_dir);
+
+}  // namespace bf::cellsim
