@@ -5,7 +5,7 @@ namespace {
 
 // Operation numbers from the semihosting specification.
 constexpr std::uint32_t kSysOpen = 0x01, kSysWrite = 0x05, kSysClock = 0x10, kSysTime = 0x11,
-                        kSysExitExtended = 0x20;
+                        kSysGetCmdline = 0x15, kSysExitExtended = 0x20;
 constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026;
 
 std::uint32_t call(std::uint32_t op, const void* arg) {
@@ -60,6 +60,15 @@ void put_dec(std::uint64_t v) {
 void exit(int status) {
   const std::uint32_t args[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(status)};
   for (;;) (void)call(kSysExitExtended, args);
+}
+
+int cmdline(char* buf, std::size_t size) {
+  if (size == 0) return -1;
+  std::uint32_t args[2] = {reinterpret_cast<std::uint32_t>(buf), static_cast<std::uint32_t>(size)};
+  if (call(kSysGetCmdline, args) != 0) return -1;
+  const std::size_t n = args[1] < size ? args[1] : size - 1;
+  buf[n] = '\0';
+  return static_cast<int>(n);
 }
 
 std::uint32_t time_s() { return call(kSysTime, nullptr); }

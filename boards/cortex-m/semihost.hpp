@@ -20,6 +20,9 @@ void put_hex(std::uint32_t v);
 void put_dec(std::uint64_t v);
 // Ends the emulation with this exit status (SYS_EXIT_EXTENDED, ADP_Stopped_ApplicationExit).
 [[noreturn]] void exit(int status);
+// The host-side command line (SYS_GET_CMDLINE; QEMU: the image name, then -append's text),
+// NUL-terminated in buf. Returns its length, or -1 when the host gives none.
+int cmdline(char* buf, std::size_t size);
 // Seconds since the epoch on the host (SYS_TIME) and centiseconds since start (SYS_CLOCK).
 std::uint32_t time_s();
 std::uint32_t clock_cs();

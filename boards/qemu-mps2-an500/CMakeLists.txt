@@ -5,6 +5,11 @@
 #   heap-guard probes (tests/target/heap_guard) proving the linker's heap ASSERTs fire
 # ctest in this build dir (label "target") runs them all; run-target-tests.sh is the entry point.
 include(${PROJECT_SOURCE_DIR}/boards/cortex-m/image.cmake)
+# newlib-nano (the toolchain file's default) for production-like images only: the test image links
+# the full newlib, whose printf has long long and float conversions that test files use
+# (snprintf "%lld" builds inputs in firmware/rsi tests; nano would print garbage there).
+string(REPLACE "--specs=nano.specs" "" CMAKE_EXE_LINKER_FLAGS "${CMAKE_EXE_LINKER_FLAGS}")
+set(BF_NANO --specs=nano.specs)
 bf_mcu_startup_lib()
 enable_testing()
 
@@ -35,8 +40,6 @@ if(EXISTS ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTest.a)
                          "SHELL:-include new" "SHELL:-include memory" "SHELL:-include string")
   target_link_libraries(target_tests PRIVATE bf_firmware bf_board_qemu
                         ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTestExt.a ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTest.a)
-  # -u _printf_float: CppUTest prints doubles in DOUBLES_EQUAL failures (newlib-nano leaves it out).
-  target_link_options(target_tests PRIVATE -u _printf_float)
   bf_mcu_image(target_tests MEMORY mem_mps2_an500_test.ld HEAP STACK 65536)
   add_test(NAME target_tests COMMAND ${BF_QEMU_ARM} ${BF_QEMU_ARGS} -kernel $<TARGET_FILE:target_tests>)
   set_tests_properties(target_tests PROPERTIES LABELS "target" TIMEOUT 300)
@@ -48,6 +51,7 @@ endif()
 # --- instruction budget --------------------------------------------------------------------
 add_executable(bench ${CMAKE_CURRENT_SOURCE_DIR}/bench_main.cpp)
 target_link_libraries(bench PRIVATE bf_firmware bf_board_qemu)
+target_link_options(bench PRIVATE ${BF_NANO})
 bf_firmware_flags(bench)
 bf_mcu_image(bench MEMORY mem_mps2_an500.ld)
 
@@ -65,18 +69,22 @@ set_tests_properties(step_instruction_budget PROPERTIES LABELS "target" TIMEOUT 
 
 # --- allocation-free by construction: the link must fail when the heap is pulled in ---------
 set(BF_HEAP_GUARD_DIR ${PROJECT_SOURCE_DIR}/tests/target/heap_guard)
+set(BF_HEAP_GUARD_MSG_malloc "FORBIDDEN: C heap")
+set(BF_HEAP_GUARD_MSG_new "FORBIDDEN: global operator new")
 foreach(probe malloc new)
   add_executable(heap_probe_${probe} EXCLUDE_FROM_ALL ${BF_HEAP_GUARD_DIR}/uses_${probe}.cpp)
   target_link_libraries(heap_probe_${probe} PRIVATE bf_board_qemu)
+  target_link_options(heap_probe_${probe} PRIVATE ${BF_NANO})
   bf_mcu_image(heap_probe_${probe} MEMORY mem_mps2_an500.ld)
   add_test(NAME heap_guard_rejects_${probe}
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_probe_${probe})
   # The build must fail, and for the right reason (not, say, an undefined symbol).
   set_tests_properties(heap_guard_rejects_${probe} PROPERTIES LABELS "target"
-                       PASS_REGULAR_EXPRESSION "FORBIDDEN: (C heap|global operator new)")
+                       PASS_REGULAR_EXPRESSION "${BF_HEAP_GUARD_MSG_${probe}}")
   # Control: the same objects link once the opt-out is given, so the ASSERT is the only obstacle.
   add_executable(heap_probe_${probe}_allowed EXCLUDE_FROM_ALL ${BF_HEAP_GUARD_DIR}/uses_${probe}.cpp)
   target_link_libraries(heap_probe_${probe}_allowed PRIVATE bf_board_qemu)
+  target_link_options(heap_probe_${probe}_allowed PRIVATE ${BF_NANO})
   bf_mcu_image(heap_probe_${probe}_allowed MEMORY mem_mps2_an500.ld HEAP)
   add_test(NAME heap_guard_opt_out_links_${probe}
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_probe_${probe}_allowed)

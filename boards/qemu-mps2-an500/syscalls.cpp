@@ -17,6 +17,10 @@ extern "C" int errno;
 extern "C" {
 extern char _heap_start, _heap_end;
 
+// The full libstdc++ registers its thread-local EH globals' destructor with __cxa_atexit, which
+// names the image's DSO handle (normally from crtbegin.o, not linked with -nostartfiles).
+void* __dso_handle = nullptr;
+
 void* _sbrk(std::ptrdiff_t incr) {
   static char* brk = &_heap_start;
   if (incr > &_heap_end - brk || incr < &_heap_start - brk) {

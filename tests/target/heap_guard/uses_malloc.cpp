@@ -3,7 +3,7 @@
 // with --defsym=__ALLOW_HEAP__=1 the same objects link (heap_guard_opt_out_links_malloc).
 #include <cstdlib>
 
-#include "tests/target/heap_guard/sbrk_stub.hpp"
+#include "tests/target/heap_guard/syscall_stubs.hpp"
 
 int main() {
   void* volatile p = std::malloc(64);

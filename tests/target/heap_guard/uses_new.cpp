@@ -2,7 +2,7 @@
 // "FORBIDDEN: global operator new" ASSERT (ctest heap_guard_rejects_new).
 #include <new>
 
-#include "tests/target/heap_guard/sbrk_stub.hpp"
+#include "tests/target/heap_guard/syscall_stubs.hpp"
 
 struct Big {
   int v[16];

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The on-target suites, as CI runs them (scripts/test-all.sh calls this when executable):
+#   1. CppUTest cross-built for Cortex-M7 from Debian's source package (cached, gitignored)
+#   2. configure + build the qemu-mps2-an500 preset (test image, bench image, benchcount plugin)
+#   3. ctest label "target" in the board's build dir:
+#        target_tests                      every firmware/**/*_test.cpp + tests/target/*_test.cpp
+#                                          on the emulated Cortex-M7 (QEMU exit status = failures)
+#        step_instruction_budget           instructions per full control step <= BF_STEP_BUDGET
+#        heap_guard_rejects_{malloc,new}   the link of an allocating object must fail (linker ASSERT)
+#        heap_guard_opt_out_links_*        ... and succeed with --defsym=__ALLOW_HEAP__=1
+# Exits with ctest's status. Env: BF_TARGET_CACHE, BF_TARGET_BUILD (dirs), JOBS.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+ROOT=$PWD
+CACHE=${BF_TARGET_CACHE:-$ROOT/build/target-cache}
+BUILD=${BF_TARGET_BUILD:-$ROOT/build/qemu-mps2-an500}
+JOBS=${JOBS:-$(nproc)}
+command -v qemu-system-arm >/dev/null || { echo "run-target-tests: qemu-system-arm missing (scripts/setup.sh)" >&2; exit 1; }
+
+CPPUTEST=$(boards/qemu-mps2-an500/build-cpputest.sh "$CACHE")
+cmake --preset qemu-mps2-an500 -B "$BUILD" -DBF_TARGET_CPPUTEST_DIR="$CPPUTEST" >/dev/null
+cmake --build "$BUILD" -j "$JOBS"
+
+TESTDIR=$BUILD/boards/qemu-mps2-an500
+set +e
+# Serial (no -j): the heap-guard tests run the build tool on this same tree.
+ctest --test-dir "$TESTDIR" --output-on-failure -L target
+rc=$?
+set -e
+LOG=$TESTDIR/Testing/Temporary/LastTest.log
+if [ -f "$LOG" ]; then
+  echo "--- on-target CppUTest summary:"
+  grep -E '^(OK|Errors) \(' "$LOG" || echo "(no CppUTest summary: the image did not finish)"
+  echo "--- instruction counts:"
+  sed -n '/^Cortex-M7 instructions per call/,/^\(ok\|FAIL\):/p' "$LOG"
+fi
+exit $rc
