@@ -258,6 +258,7 @@ void AtiDriverCore::deliver(std::uint64_t now_ns) {
   }
 
   s.wrench = gages_to_wrench(cal_, s.gages, bias_);
+  s.tared = bias_.captured;
   s.seq = stats_.samples++;
   if (!s.trusted) ++stats_.untrusted;
   if (s.trusted && capture_.busy()) {

@@ -70,6 +70,7 @@ struct AtiSample {
   std::uint64_t t_ns = 0;   // poll time at which frame 2 was taken from the port
   std::uint32_t seq = 0;    // counts delivered samples
   bool trusted = false;     // false: critical status, saturation or stuck
+  bool tared = false;       // a captured bias (not zero) was subtracted
 };
 
 struct AtiDriverStats {
