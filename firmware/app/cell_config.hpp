@@ -1,6 +1,6 @@
 // Everything the grinding cell is configured by, in one aggregate: the controller's configs, the
 // cell's own fields (reference force, approach/retract, limits, selection matrix S of §3.2 eq. 6,
-// correction frame) and one slot per colleague module (ATI driver, gravity compensation, RSI link).
+// correction frame) and the configs of the modules it wires (ATI driver, gravity compensation, RSI link).
 //
 // The CAN parameter service (firmware/params) binds its object dictionary to these field names:
 // keep them stable. Units are in every name; all values are Q15.16 (q16) unless stated.
@@ -15,17 +15,14 @@
 #include "firmware/control/fuzzy_pid.hpp"
 #include "firmware/control/speed_gain.hpp"
 #include "firmware/fixed/fixed.hpp"
+#include "firmware/rsi/rsi_link.hpp"
+#include "firmware/sensing/ati_driver.hpp"
 #include "firmware/sensing/gravity_compensation.hpp"
 
 namespace bf::app {
 
 using fx::q16;
 using namespace fx::literals;
-
-// Slots for the configs colleagues own. Until their headers land these are empty placeholders so
-// the aggregate compiles; the field names (ati, rsi) are what stays. gravity is sensing's own.
-struct AtiConfigSlot {};
-struct RsiConfigSlot {};
 
 // The frame the robot's RSI correction (RKorr) is expressed in (RSI_ON / ST_CORR... parameter on
 // the robot side). The controller works in the belt frame (Z_T = belt normal), so the cell rotates
@@ -87,10 +84,10 @@ struct CellConfig {
   q16 contact_stiffness_n_per_mm = 15_q16;  // L_p of rubber contact wheel + belt (docs/controller.md)
   q16 stability_margin = 0.2_q16;            // required margin for check_stability
 
-  // --- colleagues' modules (slots) ---
-  AtiConfigSlot ati{};
-  sensing::GravityConfig gravity{};  // also holds R1, the belt frame in base (belt_abc_deg)
-  RsiConfigSlot rsi{};
+  // --- the other modules' configs (owned by them; the cell takes them at construction) ---
+  sensing::ati::AtiDriverConfig ati{};  // ATI NETCANOEM driver (base ID, poll period, timeouts, tare)
+  sensing::GravityConfig gravity{};     // gravity compensation; also R1, the belt frame in base (belt_abc_deg)
+  rsi::LinkConfig rsi{};                // robot address, SENTYPE (robot.ipv4 must be set: 0 accepts nobody)
 };
 
 constexpr CellConfig default_cell_config() { return CellConfig{}; }

@@ -23,6 +23,7 @@ Fault validate(const CellConfig& c) {
   if (force_axis(c) < 0) return Fault::InvalidParameter;
   if (c.press_direction != 1 && c.press_direction != -1) return Fault::InvalidParameter;
   if (sensing::validate(c.gravity) != Fault::None) return Fault::InvalidParameter;
+  if (!sensing::ati::validate(c.ati)) return Fault::InvalidParameter;
   if (static_cast<std::uint8_t>(c.correction_frame) > static_cast<std::uint8_t>(CorrectionFrame::Belt))
     return Fault::InvalidParameter;
 

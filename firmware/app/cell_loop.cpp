@@ -101,6 +101,9 @@ sensing::Vec3 to_correction_frame(const CellConfig& c, const CellModel& m, const
 CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, const CellInputs& in) {
   CellOutputs o;
 
+  // 0. A fault another module latched since the last cycle.
+  react_to_latch(s);
+
   // 1. The command.
   const CommandResult cr = apply_command(c, s, in.command);
   o.command_accepted = cr.accepted;
@@ -204,6 +207,14 @@ Fault on_rsi_gap(const CellConfig& c, CellLoopState& s, std::uint32_t cycles_mis
   CellEvent ev{};
   if (fault_event(v, ev)) dispatch(s.sm, ev);
   return v.fault;
+}
+
+bool react_to_latch(CellLoopState& s) {
+  const Fault f = s.faults.latched();
+  if (f == Fault::None || s.sm.state == CellState::Fault) return false;
+  const FaultInfo* info = fault_info(f);
+  if (info == nullptr || info->reaction == Reaction::Count) return false;
+  return dispatch(s.sm, info->reaction == Reaction::Retract ? CellEvent::FaultRetract : CellEvent::FaultHold).accepted;
 }
 
 bool command(const CellConfig& c, CellLoopState& s, const Command& cmd, bool* tare) {

@@ -105,6 +105,11 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
 // configured limit -> RsiPacketsMissing (Hold). Returns the fault raised (or None).
 Fault on_rsi_gap(const CellConfig& c, CellLoopState& s, std::uint32_t cycles_missing);
 
+// Any module sharing s.faults (ATI driver, RSI link, parameter service) may latch a Hold/Retract
+// fault; this puts the state machine into FAULT with that fault's reaction. step() calls it first;
+// the integration calls it after polling the sensor. Returns true when it changed the state.
+bool react_to_latch(CellLoopState& s);
+
 // Test / operator API between cycles: applies a command now (the same rules as in step()).
 bool command(const CellConfig& c, CellLoopState& s, const Command& cmd, bool* tare = nullptr);
 

@@ -347,3 +347,18 @@ TEST(CellLoop, LoopOverrunIsCountedNotLatched) {
   CHECK(o.state == CellState::Force);
   CHECK_EQUAL(1u, st.faults.count(Fault::LoopOverrun));
 }
+
+TEST(CellLoop, FaultLatchedByAnotherModuleDrivesTheStateMachine) {
+  enter_force();
+  st.faults.raise(Fault::CanBusOff);  // e.g. the sensor driver saw its bus go off (Retract)
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Fault);
+  CHECK(st.sm.fault_retracting);
+  CHECK(o.rkorr.z > q16::zero());
+  init(cfg, st);
+  st.faults.raise(Fault::SensorStartupFailed);  // Hold, in IDLE
+  CHECK(run().state == CellState::Fault);
+  CHECK(!st.sm.fault_retracting);
+  CHECK(run({CommandKind::Reset, {}}).state == CellState::Idle);
+  CHECK(st.faults.latched() == Fault::None);
+}
