@@ -40,7 +40,65 @@ struct ToolTruth {
 
 q16 qd(double v) { return q16::from_double(v); }
 
+ToolTruth make_tool(const Scenario& sc) {
+  ToolTruth tool;
+  tool.weight_n = sc.tool_mass_kg * kG;
+  tool.zero << 1.8, -2.4, 3.1, 0.06, -0.04, 0.02;
+  return tool;
+}
+
+// The firmware's gravity parameters: the tool as identified on site. The identification's
+// residual (the paper's Fig. 2 mean) shows as an offset of the normal force at rest (the sensor's
+// Z points into the belt in the grinding pose (C = 180), hence the sign).
+void configure_identified(sensing::GravityConfig& g, const ToolTruth& tool, const Scenario& sc) {
+  g.weight_n = qd(tool.weight_n);
+  g.cog_mm = {qd(tool.cog_mm.x()), qd(tool.cog_mm.y()), qd(tool.cog_mm.z())};
+  for (int i = 0; i < 6; ++i) g.zero[static_cast<std::size_t>(i)] = qd(tool.zero(i));
+  g.zero[2] = qd(tool.zero(2) + sc.residual_mean_n);
+}
+
+// Raw sensor reading: contact force (belt frame, normal `f_normal_seen`, drag `f_drag`) + tool
+// gravity + zero drift + white noise, in the sensor frame, for the flange orientation (A, B, C).
+template <class Rng>
+Wrench6 sensor_reading(const ToolTruth& tool, const Scenario& sc, double b_deg, double a_deg, double c_deg,
+                       double f_normal_seen, double f_drag, Rng& rng) {
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Eigen::Matrix3d r_s = kuka_rot(a_deg, b_deg, c_deg);  // sensor = flange (R_fs = I), belt = base (R1 = I)
+  const Eigen::Vector3d f_belt(-f_drag, 0.0, f_normal_seen);
+  const Eigen::Vector3d f_sensor = r_s.transpose() * f_belt;
+  const Eigen::Vector3d t_sensor = tool.contact_mm.cross(f_sensor) / 1000.0;
+  const Eigen::Vector3d g_sensor = r_s.transpose() * Eigen::Vector3d(0, 0, -tool.weight_n);
+  const Eigen::Vector3d tg_sensor = tool.cog_mm.cross(g_sensor) / 1000.0;
+  Wrench6 raw;
+  for (int i = 0; i < 3; ++i) {
+    raw[static_cast<std::size_t>(i)] = qd(f_sensor(i) + g_sensor(i) + tool.zero(i) + sc.sensor_noise_n * noise(rng));
+    raw[static_cast<std::size_t>(i + 3)] =
+        qd(t_sensor(i) + tg_sensor(i) + tool.zero(i + 3) + sc.sensor_noise_n * 0.002 * noise(rng));
+  }
+  return raw;
+}
+
 }  // namespace
+
+std::pair<double, double> rest_residual(const Scenario& sc, int samples, double range_deg) {
+  const ToolTruth tool = make_tool(sc);
+  sensing::GravityConfig g{};
+  configure_identified(g, tool, sc);
+  std::mt19937_64 rng(sc.seed * 31 + 7);
+  std::uniform_real_distribution<double> u(-range_deg, range_deg);
+  ColouredNoise residual(sc.seed * 7919 + 4, sc.residual_std_n, 0.5, sc.cycle_ms / 1000.0);
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < samples; ++i) {
+    const double a = u(rng), b = sc.presentation_b_deg + u(rng), c = 180.0 + u(rng);
+    const Wrench6 raw = sensor_reading(tool, sc, b, a, c, residual.next(), 0.0, rng);
+    const Pose6 pose{0_q16, 0_q16, 0_q16, qd(a), qd(b), qd(c)};
+    const double f = sensing::compensate(g, raw, pose)[2].to_double();
+    sum += f;
+    sum2 += f * f;
+  }
+  const double mean = sum / samples;
+  return {mean, sum2 / samples - mean * mean};
+}
 
 std::vector<ControllerChoice> controllers_of(const Scenario& sc) {
   static const std::map<std::string, std::string> labels{{"dual", "dual fuzzy PID"},
@@ -83,17 +141,9 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
   const double dt = sc.cycle_ms / 1000.0;
 
   // --- the tool, true and identified ---
-  ToolTruth tool;
-  tool.weight_n = sc.tool_mass_kg * kG;
-  tool.zero << 1.8, -2.4, 3.1, 0.06, -0.04, 0.02;
+  const ToolTruth tool = make_tool(sc);
   app::CellConfig cfg = config ? *config : cell_config_for(sc, choice);
-  auto& g = cfg.gravity;
-  g.weight_n = qd(tool.weight_n);
-  g.cog_mm = {qd(tool.cog_mm.x()), qd(tool.cog_mm.y()), qd(tool.cog_mm.z())};
-  for (int i = 0; i < 6; ++i) g.zero[static_cast<std::size_t>(i)] = qd(tool.zero(i));
-  // The identification's residual: the paper's Fig. 2 mean, as an offset of the normal force at
-  // rest (the sensor's Z points into the belt in the grinding pose (C = 180), hence the sign).
-  g.zero[2] = qd(tool.zero(2) + sc.residual_mean_n);
+  configure_identified(cfg.gravity, tool, sc);
 
   const app::CellModel model = app::prepare(cfg);
   app::CellLoopState st{};
@@ -109,7 +159,9 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
   const double a_s = sc.t_s_ms > 0 ? std::exp(-h / (sc.t_s_ms / 1000.0)) : 0.0;
   const double a_d = sc.t_d_ms > 0 ? std::exp(-h / (sc.t_d_ms / 1000.0)) : 0.0;
   std::mt19937_64 rng(sc.seed * 104729 + std::hash<std::string>{}(choice.key) % 1000);
-  std::normal_distribution<double> noise(0.0, 1.0);
+  // The slowly varying part of the compensation residual (pose- and temperature-dependent model
+  // error): band-limited, correlation time 0.5 s; its mean is in the identified zero drift.
+  ColouredNoise residual(sc.seed * 7919 + 4, sc.residual_std_n, 0.5, dt);
 
   // --- the robot program: approach, dwell in contact, feed along the profile, retract ---
   enum class Phase { Start, Approaching, Dwell, Feed, Retracting, Done } phase = Phase::Start;
@@ -130,20 +182,9 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
     const double f_proc = f_true > 0 ? std::max(0.0, f_true + process.process_noise_n()) : 0.0;
     const double b_deg = sc.presentation_b_deg + pp.normal_deg;
     const Pose6 pose{qd(s), 0_q16, qd(z), 0_q16, qd(b_deg), 180_q16};
-    const Eigen::Matrix3d r_s = kuka_rot(0.0, b_deg, 180.0);  // sensor = flange (R_fs = I), belt = base (R1 = I)
-    // Contact wrench on the blade in the belt frame: normal force out of the belt (+Z_T) and the
-    // belt's drag along the feed (-X_T, grinding force ratio 0.4).
-    const Eigen::Vector3d f_belt(-0.4 * f_sensed, 0.0, f_sensed);
-    const Eigen::Vector3d f_sensor = r_s.transpose() * f_belt;
-    const Eigen::Vector3d t_sensor = tool.contact_mm.cross(f_sensor) / 1000.0;
-    const Eigen::Vector3d g_sensor = r_s.transpose() * Eigen::Vector3d(0, 0, -tool.weight_n);
-    const Eigen::Vector3d tg_sensor = tool.cog_mm.cross(g_sensor) / 1000.0;
-    Wrench6 raw;
-    for (int i = 0; i < 3; ++i) {
-      raw[static_cast<std::size_t>(i)] = qd(f_sensor(i) + g_sensor(i) + tool.zero(i) + sc.sensor_noise_n * noise(rng));
-      raw[static_cast<std::size_t>(i + 3)] =
-          qd(t_sensor(i) + tg_sensor(i) + tool.zero(i + 3) + sc.sensor_noise_n * 0.002 * noise(rng));
-    }
+    // Contact wrench on the blade in the belt frame: normal force out of the belt (+Z_T) as the
+    // sensor and its compensation report it, and the belt's drag along the feed (ratio 0.4).
+    const Wrench6 raw = sensor_reading(tool, sc, b_deg, 0.0, 180.0, f_sensed + residual.next(), 0.4 * f_sensed, rng);
 
     // --- firmware: perception (eqs. 1-3) and the cell loop ---
     app::CellInputs in;

@@ -60,6 +60,11 @@ struct RunResult {
 };
 
 // Runs one controller; `config` replaces cell_config_for(sc, c) when given (tuning studies).
+// The paper's Fig. 2 check: the firmware's compensated normal force with no contact over
+// `samples` random poses (A, B, C uniform in +-range_deg around the grinding pose), with the
+// scenario's sensor model. Returns {mean, variance} in N, N^2.
+std::pair<double, double> rest_residual(const Scenario& sc, int samples, double range_deg);
+
 RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& c,
                    const app::CellConfig* config = nullptr);
 

@@ -92,7 +92,8 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
     std::snprintf(band, sizeof band, "set arrow from graph 0, first %.2f to graph 1, first %.2f nohead dt 2 lc rgb 'gray'",
                   sc.f_ref_n - 1.5, sc.f_ref_n - 1.5);
     fig.extra.push_back(band);
-    fig.extra.push_back("set yrange [0:*]");
+    std::snprintf(band, sizeof band, "set yrange [0:%.1f]", sc.f_ref_n + 5.0);
+    fig.extra.push_back(band);
     for (const RunResult* r : {trad, dual})
       if (r) fig.series.push_back({dir + "/trace-" + run_key(r->controller) + ".csv", 1, 5, r->controller.label, "lines lw 1.5"});
     if (plot::render(fig)) pngs.push_back(fig.png);
@@ -168,6 +169,12 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
   md << "| removal depth mean (expected 0.0362 mm) | 0.0372 mm | 0.0446 mm | " << rem(dual, true) << " | " << rem(trad, true)
      << " |\n";
   md << "| removal depth error | 3 % | 21 % | " << rem(dual, false) << " | " << rem(trad, false) << " |\n";
+  const auto [rest_mean, rest_var] = rest_residual(sc, 50000, 30.0);
+  std::snprintf(line, sizeof line,
+                "\nSensor model check (the paper's Fig. 2): the firmware's compensated normal force out of contact over "
+                "50000 random poses (+-30 deg) has mean %.4f N and variance %.4f N^2 (paper: -0.1896 N, 0.1918).\n",
+                rest_mean, rest_var);
+  md << line;
   md << "\nSimulated time and speed:\n\n| run | simulated s | wall s | faster than real time | slowest firmware step us |\n|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     std::snprintf(line, sizeof line, "| %s | %.2f | %.3f | %.0fx | %.1f |\n", r.controller.label.c_str(), r.metrics.sim_s,

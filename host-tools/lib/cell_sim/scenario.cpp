@@ -69,6 +69,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
   num("positioning_error_mm", s.positioning_error_mm, 0, 2);
   num("sensor_noise_n", s.sensor_noise_n, 0, 10);
   num("residual_mean_n", s.residual_mean_n, -10, 10);
+  num("residual_std_n", s.residual_std_n, 0, 10);
   num("process_noise_n", s.process_noise_n, 0, 10);
   num("tool_mass_kg", s.tool_mass_kg, 0, 20);
   num("presentation_b_deg", s.presentation_b_deg, -90, 90);

@@ -29,7 +29,8 @@ struct Scenario {
   double deviation_mm = 0.2;           // blade manufacturing deviation from nominal (peak)
   double positioning_error_mm = 0.05;  // robot positioning error along the normal (peak)
   double sensor_noise_n = 0.1;         // white noise on each force channel (ATI Mini45 class)
-  double residual_mean_n = -0.19;      // compensation residual at rest: the paper's Fig. 2 mean
+  double residual_mean_n = -0.19;      // compensation residual at rest: the paper's Fig. 2 mean ...
+  double residual_std_n = 0.42;        // ... and its slow spread (with the white noise: variance 0.19 N^2)
   double process_noise_n = 0.3;        // grinding force fluctuation (grit, belt joint), band-limited
   // tool and gravity (the sensor emulator adds these; the firmware compensates them)
   double tool_mass_kg = 0.85;          // blade + holder beyond the sensor
