@@ -20,6 +20,10 @@ target_link_libraries(host_tests PRIVATE bf_host PkgConfig::CPPUTEST)
 target_compile_definitions(host_tests PRIVATE BF_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
                                               BF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 bf_host_flags(host_tests)
+# fuzzylite (GPL) is the oracle of tests/host/fuzzylite_oracle_test.cpp: linked into test programs only.
+find_library(FUZZYLITE_LIB fuzzylite REQUIRED)
+target_link_libraries(host_tests PRIVATE ${FUZZYLITE_LIB})
+add_dependencies(host_tests beltforce)  # tests that run the CLI
 add_test(NAME host_tests COMMAND host_tests -c)
 set_tests_properties(host_tests PROPERTIES LABELS "unit")
 
