@@ -133,7 +133,8 @@ int run_virtual(const Options& o) {
     AtiSample s;
     while (drv.pop(s)) {
       ++n;
-      if (!s.trusted || !s.tared || t < static_cast<std::uint64_t>(o.load_at_s * 1e9)) continue;
+      // 10 ms after the load step: a sample requested before it may arrive after it.
+      if (!s.trusted || !s.tared || t < static_cast<std::uint64_t>((o.load_at_s + 0.01) * 1e9)) continue;
       ++n_trusted;
       const auto& b = drv.core().bias();
       for (int i = 0; i < 6; ++i) {
