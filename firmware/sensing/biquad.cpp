@@ -56,4 +56,15 @@ fx::q16 biquad_step(const BiquadCoeffs& c, BiquadState& s, fx::q16 x) {
   return fx::q16::from_raw(y32);
 }
 
+Wrench6 lowpass_step(WrenchLowpass& f, const Wrench6& w) {
+  if (!f.coeffs.valid) return w;
+  if (!f.primed) {
+    for (std::size_t i = 0; i < 6; ++i) biquad_reset(f.state[i], w[i]);
+    f.primed = true;
+  }
+  Wrench6 out;
+  for (std::size_t i = 0; i < 6; ++i) out[i] = biquad_step(f.coeffs, f.state[i], w[i]);
+  return out;
+}
+
 }  // namespace bf::sensing

@@ -22,6 +22,9 @@
 
 #include <cstdint>
 
+#include <array>
+
+#include "firmware/common/types.hpp"
 #include "firmware/fixed/fixed.hpp"
 
 namespace bf::sensing {
@@ -54,5 +57,15 @@ struct BiquadState {
 constexpr void biquad_reset(BiquadState& s, fx::q16 v) { s = BiquadState{v.raw(), v.raw(), v.raw(), v.raw(), 0, 0}; }
 
 fx::q16 biquad_step(const BiquadCoeffs& c, BiquadState& s, fx::q16 x);
+
+// Six channels with one design: the wrench at the sensor rate. The first sample primes every
+// channel at steady state (no start-up transient from zero). Invalid coefficients pass the
+// input through unfiltered, so a refused design never silences the sensor.
+struct WrenchLowpass {
+  BiquadCoeffs coeffs{};
+  std::array<BiquadState, 6> state{};
+  bool primed = false;
+};
+Wrench6 lowpass_step(WrenchLowpass& f, const Wrench6& w);
 
 }  // namespace bf::sensing

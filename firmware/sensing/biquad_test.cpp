@@ -160,3 +160,22 @@ TEST(Biquad, ResetStartsAtSteadyState) {
   biquad_reset(s, q16::from_int(-42));
   for (int i = 0; i < 100; ++i) LONGS_EQUAL(q16::from_int(-42).raw(), biquad_step(c, s, q16::from_int(-42)).raw());
 }
+
+TEST(Biquad, WrenchLowpassPrimesAndFiltersEachAxis) {
+  WrenchLowpass f;
+  f.coeffs = design_butterworth_lowpass(50.0, 1000.0);
+  bf::Wrench6 w;
+  for (std::size_t i = 0; i < 6; ++i) w[i] = q16::from_int(static_cast<std::int32_t>(10 * i) - 20);
+  bf::Wrench6 y = lowpass_step(f, w);
+  CHECK(y == w);  // primed at steady state
+  bf::Wrench6 step = w;
+  step[2] = q16::from_int(100);
+  y = lowpass_step(f, step);
+  CHECK(y[2] < q16::from_int(100));
+  CHECK(y[2] > w[2]);
+  CHECK(y[0] == w[0]);
+  for (int k = 0; k < 500; ++k) y = lowpass_step(f, step);
+  CHECK(y == step);
+  WrenchLowpass off;  // no valid design: pass-through
+  CHECK(lowpass_step(off, step) == step);
+}
