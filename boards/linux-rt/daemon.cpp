@@ -218,6 +218,11 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
         app::restart_session(cell_);
         stats_.new_session();
       }
+      if (opt_.approach_on_start && !stopping_) {
+        const bool on = app::command(params_.cell, cell_, app::Command{app::CommandKind::Enable, q16::one()});
+        const bool go = app::command(params_.cell, cell_, app::Command{app::CommandKind::Approach, q16{}});
+        std::printf("beltforced: RSI session start: enable %s, approach %s\n", on ? "ok" : "refused", go ? "ok" : "refused");
+      }
     }
     stats_.record_packet(t_wake);
     last_packet_ns_ = t_wake;

@@ -9,6 +9,7 @@ std::uint32_t to_us(std::uint64_t ns) {
   const std::uint64_t us = ns / 1000u;
   return us > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(us);
 }
+std::string edge(std::uint32_t us) { return us == UINT32_MAX ? "inf" : std::to_string(us); }
 }  // namespace
 
 void LoopStats::record_reply(std::uint64_t latency_ns) {
@@ -53,10 +54,10 @@ std::string LoopStats::report() const {
   std::string s;
   std::snprintf(line, sizeof line,
                 "loop: cycles=%u late_replies=%u (budget %u us) gaps=%u missed_cycles=%u\n"
-                "loop: reply latency us: last=%u mean=%.1f max=%u p50<=%u p99<=%u; packet interval us: min=%u max=%u\n",
+                "loop: reply latency us: last=%u mean=%.1f max=%u p50<=%s p99<=%s; packet interval us: min=%u max=%u\n",
                 t_.cycles, t_.late_replies, budget_us_, t_.gaps, t_.missed_cycles, t_.latency_last_us,
                 t_.cycles ? static_cast<double>(t_.latency_sum_us) / t_.cycles : 0.0, t_.latency_max_us,
-                percentile_us(0.5), percentile_us(0.99), t_.interval_min_us == UINT32_MAX ? 0 : t_.interval_min_us,
+                edge(percentile_us(0.5)).c_str(), edge(percentile_us(0.99)).c_str(), t_.interval_min_us == UINT32_MAX ? 0 : t_.interval_min_us,
                 t_.interval_max_us);
   s += line;
   s += "loop: latency histogram (us <= edge: count):";

@@ -95,6 +95,9 @@ ParseResult apply(const std::string& key, const std::string& value, const std::s
   } else if (key == "stop-robot-on-exit") {
     if (value != "yes" && value != "no") return fail(origin, key, value, "expected yes or no");
     o.stop_robot_on_exit = value == "yes";
+  } else if (key == "approach-on-start") {
+    if (value != "yes" && value != "no") return fail(origin, key, value, "expected yes or no");
+    o.approach_on_start = value == "yes";
   } else {
     if (origin == "--") return {false, "unknown option --" + key + " (see beltforced --help)"};
     return {false, origin + "unknown setting '" + key + "' (see beltforced --help)"};
@@ -200,6 +203,8 @@ dual fuzzy PID contact-force control. Every option can also be given in a config
   --watchdog-timeout-ms N    10..60000 (default 1000)
   --stats-interval-s N       print loop statistics every N s (default 0: on SIGUSR1 only)
   --stop-robot-on-exit yes|no  last reply on SIGTERM/SIGINT carries <Stop>1</Stop> (default yes)
+  --approach-on-start yes|no  enable and approach the belt when an RSI session starts, without a
+                             PLC command (commissioning and tests; default no)
   --help, --version
 
 Signals: SIGTERM/SIGINT stop safely (zero correction, then exit 0); SIGUSR1 prints the loop

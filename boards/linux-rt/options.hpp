@@ -30,6 +30,7 @@ struct Options {
   std::uint32_t watchdog_timeout_ms = 1000;
   std::uint32_t stats_interval_s = 0;      // 0: statistics only on SIGUSR1
   bool stop_robot_on_exit = true;          // the last reply carries <Stop>1</Stop>
+  bool approach_on_start = false;          // commissioning/test aid: Enable + Approach at each RSI session start
   bool help = false;
   bool version = false;
 };

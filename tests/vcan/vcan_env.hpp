@@ -48,6 +48,18 @@ class Child {
   // Next complete output line, waiting up to timeout_ms; false on timeout or EOF.
   bool read_line(std::string& line, int timeout_ms);
   int wait();  // exit status (or -1)
+  bool signal(int sig) const { return pid_ > 0 && kill(pid_, sig) == 0; }
+  // Reads lines until one contains `needle` (kept in `line`); false on timeout/EOF. Every line
+  // read is appended to `log` for failure messages.
+  bool wait_for(const std::string& needle, int timeout_ms, std::string& line, std::string& log) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()).count();
+      if (left <= 0 || !read_line(line, static_cast<int>(left))) return false;
+      log += line + "\n";
+      if (line.find(needle) != std::string::npos) return true;
+    }
+  }
 
  private:
   int pid_ = -1, fd_ = -1;

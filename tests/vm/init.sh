@@ -20,6 +20,7 @@ report() {  # $1 = exit code
 }
 
 for m in $(cat /lib/modules/load.order); do insmod /lib/modules/$m || { echo "insmod $m failed"; report 90; }; done
+ip link set up lo || report 89   # UDP tests on 127.0.0.1 (RSI loopback)
 for i in vcan0 vcan1; do
   ip link add dev $i type vcan || report 91
   ip link set up $i || report 92

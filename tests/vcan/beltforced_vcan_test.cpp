@@ -1,0 +1,174 @@
+// beltforced end to end on a real vcan: the daemon (a child process) runs the ATI driver against
+// the sensor emulator (this process, its own SocketCAN socket) and answers the KUKA robot
+// emulator over UDP on 127.0.0.1 in real time; SIGUSR1 prints its loop statistics; SIGTERM
+// answers the next packet with a zero correction and <Stop>1</Stop>, then the daemon exits 0.
+// Functional assertions only (every packet answered exactly once, well-formed, safe stop); the
+// timing figures are printed, never asserted: inside the emulated VM a cycle can stall for tens
+// of milliseconds, and the daemon then reacts with its numbered faults, as it should.
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/mman.h>
+
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/socketcan_port.hpp"
+#include "hal/linux/udp_link.hpp"
+#include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
+#include "host-tools/lib/emulators/robot_emulator.hpp"
+#include "tests/vcan/vcan_env.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using bf::vcan_test::Child;
+
+namespace {
+constexpr std::uint32_t kLoopback = 0x7F000001;
+
+// The sensor emulator on its own thread, pumping its socket until stopped.
+struct SensorThread {
+  hal::SocketCanPort port;
+  std::atomic<bool> stop{false};
+  std::thread t;
+  explicit SensorThread(const std::string& ifname) {
+    CHECK_TEXT(port.open(ifname), port.error().c_str());
+    t = std::thread([this] {
+      // the sensor is separate hardware: keep it above the daemon where permitted (root in the VM)
+      sched_param sp{};
+      sp.sched_priority = 90;
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+      emulators::AtiEmulatorConfig cfg;
+      cfg.model_bus_timing = false;
+      cfg.turnaround_ns = 0;  // answer as soon as the request is read: no timed wake-ups needed
+      emulators::AtiSensorEmulator emu(cfg, [](double) { return emulators::WrenchSi{0, 0, -12.0, 0, 0, 0}; });
+      const hal::MonotonicClock clock;
+      pollfd pf{port.fd(), POLLIN, 0};
+      while (!stop) {
+        poll(&pf, 1, 5);  // block on the socket: a busy loop would starve the emulated VM's one CPU
+        emu.pump(port, clock.now_ns());
+      }
+    });
+  }
+  ~SensorThread() {
+    stop = true;
+    t.join();
+  }
+};
+
+std::uint16_t free_udp_port() {
+  hal::UdpLink probe;
+  probe.open(hal::Endpoint{kLoopback, 0});
+  return probe.local().port;
+}
+}  // namespace
+
+TEST_GROUP(BeltforcedOverVcan) {
+  std::string ifname;
+  void setup() override { ifname = bf::vcan_test::interface_or_fail(); }
+};
+
+TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
+  // like the daemon: no demand paging (over 9p in the VM) during the timed run, where permitted
+  mlockall(MCL_CURRENT | MCL_FUTURE);
+  SensorThread sensor(ifname);
+  const std::uint16_t port = free_udp_port();
+  const std::string params = "/tmp/bf_vcan_params_" + std::to_string(getpid()) + ".bin";
+  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
+           "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", params,
+           "--approach-on-start", "yes"});  // real-time set-up where permitted (root in the VM)
+  std::string line, log;
+  CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
+
+  emu::RobotEmulatorConfig rc;
+  rc.timeout = 1000;  // count late cycles, do not stop on them: the figure is reported below
+  emu::RobotEmulator robot(rc);
+  emu::UdpRunOptions uo;
+  uo.sensor = hal::Endpoint{kLoopback, port};
+  uo.cycles = 150;  // 0.6 s of approach (0.02 mm per cycle: 3 mm, inside POSCORR)
+  uo.record_latency = true;
+  uo.realtime_priority = true;  // SCHED_FIFO where permitted
+  const emu::RobotSummary sum = emu::run_udp(robot, uo);
+  const auto& c = sum.counters;
+  std::printf("\n  beltforced over vcan: robot stop %s, %llu cycles, %llu replies ok, %llu late, RTT p50 %.0f us p99 %.0f us\n",
+              emu::to_string(sum.stop), static_cast<unsigned long long>(c.cycles), static_cast<unsigned long long>(c.replies_ok),
+              static_cast<unsigned long long>(c.late), emu::percentile(sum.latency_ns, 0.5) / 1e3,
+              emu::percentile(sum.latency_ns, 0.99) / 1e3);
+  UNSIGNED_LONGS_EQUAL(0, c.malformed);
+  UNSIGNED_LONGS_EQUAL(0, c.wrong_type);
+  CHECK(c.replies_ok > 0);
+  CHECK_TEXT(sum.stop == emu::StopReason::Completed || sum.stop == emu::StopReason::StopRequested, log.c_str());
+
+  CHECK(d.signal(SIGUSR1));
+  CHECK_TEXT(d.wait_for("loop: cycles=", 3000, line, log), log.c_str());
+  CHECK_TEXT(d.wait_for("rsi: datagrams=", 3000, line, log), log.c_str());
+  unsigned datagrams = 0, accepted = 0, replies = 0;
+  CHECK_TEXT(std::sscanf(line.c_str(), "rsi: datagrams=%u accepted=%u replies=%u", &datagrams, &accepted, &replies) == 3, line.c_str());
+  // every robot packet reached the daemon and was answered exactly once, however late
+  UNSIGNED_LONGS_EQUAL(c.cycles, datagrams);
+  UNSIGNED_LONGS_EQUAL(c.cycles, accepted);
+  UNSIGNED_LONGS_EQUAL(c.cycles, replies);
+  CHECK_TEXT(d.wait_for("ati: state=", 3000, line, log), log.c_str());
+  CHECK_TEXT(d.wait_for("cell: latched", 3000, line, log), log.c_str());
+  if (sum.stop == emu::StopReason::Completed)  // no fault stopped the motion: it approached
+    CHECK(robot.total_correction()[0] != 0.0 || robot.total_correction()[2] != 0.0);
+  std::printf("  daemon: %s\n", line.c_str());
+
+  // safe stop: the packet after SIGTERM gets a zero correction and <Stop>1</Stop>
+  CHECK(d.signal(SIGTERM));
+  CHECK_TEXT(d.wait_for("safe stop", 3000, line, log), log.c_str());
+  hal::UdpLink r;
+  CHECK(r.open(hal::Endpoint{kLoopback, 0}));
+  const std::string pkt = robot.next_packet();
+  CHECK(r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
+                  hal::Endpoint{kLoopback, port}) == hal::IoResult::Ok);
+  std::array<std::uint8_t, 1024> buf{};
+  hal::Endpoint from{};
+  std::int32_t n = 0;
+  for (int i = 0; i < 2000 && n == 0; ++i) {
+    n = r.receive(buf, from);
+    if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  CHECK_TEXT(n > 0, "no reply after SIGTERM");
+  const auto sen = emu::read_sen(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
+  CHECK(sen.has_value());
+  if (sen) {
+    CHECK(sen->stop);
+    CHECK(sen->rkorr.has_value());
+    if (sen->rkorr)
+      for (double v : *sen->rkorr) DOUBLES_EQUAL(0.0, v, 0.0);
+  }
+  const int rc_exit = d.wait();
+  LONGS_EQUAL(0, rc_exit);
+  std::remove(params.c_str());
+}
+
+TEST(BeltforcedOverVcan, ForeignSenderIsNeverAnswered) {
+  SensorThread sensor(ifname);
+  const std::uint16_t port = free_udp_port();
+  // the robot is 127.0.0.2: our 127.0.0.1 socket is a foreign peer
+  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.2", "--rsi-bind",
+           "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", "/tmp/bf_none.bin"});
+  std::string line, log;
+  CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
+  emu::RobotEmulator robot(emu::RobotEmulatorConfig{});
+  hal::UdpLink r;
+  CHECK(r.open(hal::Endpoint{kLoopback, 0}));
+  const std::string pkt = robot.next_packet();
+  for (int i = 0; i < 5; ++i)
+    r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), hal::Endpoint{kLoopback, port});
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::array<std::uint8_t, 1024> buf{};
+  hal::Endpoint from{};
+  LONGS_EQUAL(0, r.receive(buf, from));
+  CHECK(d.signal(SIGUSR1));
+  CHECK_TEXT(d.wait_for("wrong_peer=5", 3000, line, log), log.c_str());
+  CHECK(d.signal(SIGTERM));
+  LONGS_EQUAL(0, d.wait());  // silent robot: exits after two cycles without a reply
+}
