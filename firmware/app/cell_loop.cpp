@@ -131,9 +131,10 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
   if (s.sm.state == CellState::Approach && fresh && c.contact_threshold_n < f_n) {
     dispatch(s.sm, CellEvent::Contact);
     // Bumpless: start the reference at the force found and keep the approach speed as the
-    // controller's integral (mm per cycle), so the first FORCE cycle does not stop the robot.
+    // controller's integral, so the first FORCE cycle does not stop the robot.
     control::reset(s.pid);
-    control::set_integral(s.pid, m.approach_step_mm);
+    // The integral is in controller units (u = sum * output_unit_mm), within +-i_limit.
+    control::set_integral(s.pid, fx::clamp(m.approach_step_mm / c.pid.output_unit_mm, -c.pid.i_limit, c.pid.i_limit));
     s.f_ref_now_n = f_n;
   }
   // A retract is clear once it has sent retract_clear_distance_mm of motion while the force stayed

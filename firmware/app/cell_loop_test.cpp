@@ -362,3 +362,17 @@ TEST(CellLoop, FaultLatchedByAnotherModuleDrivesTheStateMachine) {
   CHECK(run({CommandKind::Reset, {}}).state == CellState::Idle);
   CHECK(st.faults.latched() == Fault::None);
 }
+
+TEST(CellLoop, FirstForceCycleKeepsTheApproachSpeed) {
+  run({CommandKind::Enable, 1_q16});
+  run({CommandKind::Approach, {}});
+  in.force = pressing(cfg.contact_threshold_n + 0.01_q16);
+  const CellOutputs o = run();
+  CHECK(o.state == CellState::Force);
+  // No derivative on the first cycle; the integral starts at the approach speed (in controller
+  // units, up to its limit), so the robot keeps pressing instead of stopping.
+  const q16 i0 = fx::min_of(model.approach_step_mm / cfg.pid.output_unit_mm, cfg.pid.i_limit);
+  CHECK(o.pid.d_term == q16::zero());
+  CHECK(o.pid.i_term >= i0 - q16::from_raw(4));
+  CHECK(o.rkorr.z < q16::zero());
+}

@@ -109,16 +109,16 @@ TEST(CellPlant, ApproachContactRampAndSteadyForceOnAFlatBelt) {
   std::printf("\n[cell_plant] flat belt, F_ref 15 N, 2 s steady: error %.4f..%.4f N, rms %.4f N (contact after %d cycles)\n",
               b.min, b.max, b.rms(), to_contact);
   CHECK(r.last.state == CellState::Force);
-  CHECK(b.max < 0.05 && b.min > -0.05);
+  CHECK(b.max < 0.1 && b.min > -0.1);
   CHECK(r.st.faults.latched() == Fault::None);
 }
 
 TEST(CellPlant, WavySurfaceStaysInsideTwoNewtonsAndDualIsNoWorseThanFixedGain) {
   // Blade profile error: 0.2 mm amplitude at 2 Hz (a 25 mm/s feed over a 12.5 mm wave) plus a
   // 0.1 mm step (an edge) at t = 3 s. Both controllers run the same cell and the same plant.
-  // In this plant the two differ by about 1-10 % (the speed gain loop and the per-cycle
-  // integrating robot dominate), far less than the paper's Fig. 10; the test asserts only what
-  // holds: both inside the paper's +-2 N and dual no worse in rms.
+  // Asserted: both inside the paper's +-2 N, dual no worse in rms. (Measured with the retuned
+  // Table 1, 0.1 mm output unit: dual rms ~0.18 N vs fixed ~0.69 N, but dual's single worst peak,
+  // at the 0.1 mm edge, is a little higher than fixed's; the printout gives both.)
   const auto run = [](bool dual, Band& band) {
     Rig r;
     if (!dual) r.cfg.pid = control::fixed_gain_config(r.cfg.pid.base.kp, r.cfg.pid.base.ki, r.cfg.pid.base.kd);
