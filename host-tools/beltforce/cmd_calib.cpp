@@ -75,9 +75,10 @@ int run_identify(const std::string& csv, const std::string& out, const IdentifyO
     print_stats_row("F normal, l-o-o", id.loo_belt_normal, "N, N^2");
   }
   std::printf("(paper, Fig. 2: contact force after compensation mean -0.1896 N, variance 0.1918)\n\n");
-  std::printf("condition (column-normalised): forces %.3g, torques %.3g (advice above %.3g)\n"
-              "gravity directions in the sensor frame: span %.1f deg, within %.1f deg of their mean\n",
-              id.cond_force, id.cond_torque, opt.cond_warn, id.spread_deg, id.cone_deg);
+  std::printf(
+      "condition (column-normalised): forces %.3g, torques %.3g (advice above %.3g)\n"
+      "gravity directions in the sensor frame: span %.1f deg, within %.1f deg of their mean\n",
+      id.cond_force, id.cond_torque, opt.cond_warn, id.spread_deg, id.cone_deg);
   if (id.advice.empty()) std::printf("pose set: well conditioned\n");
   for (const auto& a : id.advice) std::printf("advice: %s\n", a.c_str());
 
@@ -88,7 +89,8 @@ int run_identify(const std::string& csv, const std::string& out, const IdentifyO
   if (!out.empty()) {
     std::ofstream o(out);
     if (!o) throw std::runtime_error("cannot write '" + out + "'");
-    write_param_file(o, p, "identified by `beltforce calib` from " + csv + " (" + std::to_string(samples.size()) + " poses)");
+    write_param_file(o, p,
+                     "identified by `beltforce calib` from " + csv + " (" + std::to_string(samples.size()) + " poses)");
     std::printf("wrote %s\n", out.c_str());
   }
   return f == bf::Fault::None ? 0 : 1;
@@ -99,8 +101,8 @@ int run_simulate(const SimOptions& sim, const std::string& out) {
   const std::vector<Sample> s = simulate_samples(truth, sim);
   std::ostringstream csv;
   csv << "# simulated by `beltforce calib --simulate " << sim.poses << " --noise " << sim.noise_n << "`, seed "
-      << sim.seed << ", torque noise "
-      << (sim.noise_nm < 0 ? matched_torque_noise(sim.noise_n) : sim.noise_nm) << " N*m\n";
+      << sim.seed << ", torque noise " << (sim.noise_nm < 0 ? matched_torque_noise(sim.noise_n) : sim.noise_nm)
+      << " N*m\n";
   std::ostringstream truth_txt;
   write_param_file(truth_txt, truth);
   std::istringstream tl(truth_txt.str());
@@ -120,41 +122,66 @@ int run_simulate(const SimOptions& sim, const std::string& out) {
 
 int run_calib_cmd(const bf::cli::Args& args) {
   IdentifyOptions opt;
+  bool help = false;
   SimOptions sim;
   std::string csv, out;
   bool simulate = false;
   int fixed_check = 0;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument("missing value after " + a);
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      print_usage();
-      return 0;
-    } else if (a == "--csv") csv = next();
-    else if (a == "--out") out = next();
-    else if (a == "--sensor-abc") opt.sensor_abc_deg = parse_abc(next(), a);
-    else if (a == "--belt-abc") opt.belt_abc_deg = parse_abc(next(), a);
-    else if (a == "--cond-warn") opt.cond_warn = std::stod(next());
-    else if (a == "--simulate") { simulate = true; sim.poses = std::stoi(next()); }
-    else if (a == "--fixed-check") fixed_check = std::stoi(next());
-    else if (a == "--noise") sim.noise_n = std::stod(next());
-    else if (a == "--torque-noise") sim.noise_nm = std::stod(next());
-    else if (a == "--seed") sim.seed = std::stoull(next());
-    else if (a == "--a-range") sim.a_range_deg = std::stod(next());
-    else if (a == "--b-range") sim.b_range_deg = std::stod(next());
-    else if (a == "--c-range") sim.c_range_deg = std::stod(next());
-    else throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
+  try {  // argument errors are usage errors (exit 2); data errors below propagate (exit 1)
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      auto next = [&]() -> std::string {
+        if (i + 1 >= args.size()) throw std::invalid_argument("missing value after " + a);
+        return args[++i];
+      };
+      if (a == "--help" || a == "-h")
+        help = true;
+      else if (a == "--csv")
+        csv = next();
+      else if (a == "--out")
+        out = next();
+      else if (a == "--sensor-abc")
+        opt.sensor_abc_deg = parse_abc(next(), a);
+      else if (a == "--belt-abc")
+        opt.belt_abc_deg = parse_abc(next(), a);
+      else if (a == "--cond-warn")
+        opt.cond_warn = std::stod(next());
+      else if (a == "--simulate") {
+        simulate = true;
+        sim.poses = std::stoi(next());
+      } else if (a == "--fixed-check")
+        fixed_check = std::stoi(next());
+      else if (a == "--noise")
+        sim.noise_n = std::stod(next());
+      else if (a == "--torque-noise")
+        sim.noise_nm = std::stod(next());
+      else if (a == "--seed")
+        sim.seed = std::stoull(next());
+      else if (a == "--a-range")
+        sim.a_range_deg = std::stod(next());
+      else if (a == "--b-range")
+        sim.b_range_deg = std::stod(next());
+      else if (a == "--c-range")
+        sim.c_range_deg = std::stod(next());
+      else
+        throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
+    }
+  } catch (const std::exception& e) {  // std::stod & co. throw invalid_argument / out_of_range
+    std::fprintf(stderr, "beltforce calib: %s\n", e.what());
+    return 2;
+  }
+  if (help) {
+    print_usage();
+    return 0;
   }
   if (fixed_check > 0) {
     const FixedCheck c = check_fixed_against_double(fixed_check, sim.seed);
-    std::printf("fixed-point vs double compensation, %d random poses (seed %llu):\n"
-                "  max |force error|   %.3g N\n  max |torque error|  %.3g N*m\n"
-                "  max |force - true contact| %.3g N (includes Q15.16 rounding of inputs)\n",
-                c.poses, static_cast<unsigned long long>(sim.seed), c.max_force_err_n, c.max_torque_err_nm,
-                c.max_contact_err_n);
+    std::printf(
+        "fixed-point vs double compensation, %d random poses (seed %llu):\n"
+        "  max |force error|   %.3g N\n  max |torque error|  %.3g N*m\n"
+        "  max |force - true contact| %.3g N (includes Q15.16 rounding of inputs)\n",
+        c.poses, static_cast<unsigned long long>(sim.seed), c.max_force_err_n, c.max_torque_err_nm,
+        c.max_contact_err_n);
     return 0;
   }
   if (simulate == !csv.empty()) {
@@ -168,6 +195,7 @@ int run_calib_cmd(const bf::cli::Args& args) {
   return run_identify(csv, out, opt);
 }
 
-const bf::cli::Registration reg{"calib", "identify gravity-compensation parameters from static poses (CSV)", &run_calib_cmd};
+const bf::cli::Registration reg{"calib", "identify gravity-compensation parameters from static poses (CSV)",
+                                &run_calib_cmd};
 
 }  // namespace

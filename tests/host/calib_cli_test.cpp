@@ -1,0 +1,87 @@
+// `beltforce calib` as a black box: simulate a CSV, identify from it, write the parameter file;
+// bad input gives exit 1 and a message naming the line, usage errors exit 2.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "host-tools/lib/calib/param_file.hpp"
+#include "host-tools/lib/calib/simulate.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+int beltforce(const std::string& args, std::string& out) {
+  const std::string cmd = std::string(BF_BIN_DIR) + "/beltforce calib " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  char buf[512];
+  out.clear();
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = pclose(p);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+bool has(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_GROUP(CalibCli) {
+  std::string dir;
+  void setup() override {
+    char tmpl[] = "/tmp/bf_calib_cli_XXXXXX";
+    const char* d = mkdtemp(tmpl);
+    CHECK(d != nullptr);
+    dir = d;
+  }
+  void teardown() override {
+    for (const char* f : {"/poses.csv", "/params.txt", "/bad.csv"}) std::remove((dir + f).c_str());
+    rmdir(dir.c_str());
+  }
+};
+
+TEST(CalibCli, SimulateIdentifyAndWriteParameters) {
+  std::string out;
+  CHECK_EQUAL(0, beltforce("--simulate 20 --noise 0.1 --out " + dir + "/poses.csv", out));
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv --out " + dir + "/params.txt", out));
+  CHECK(has(out, "20 static poses"));
+  CHECK(has(out, "| tool weight g |"));
+  CHECK(has(out, "F normal (belt z)"));
+  CHECK(has(out, "pose set: well conditioned"));
+  std::ifstream in(dir + "/params.txt");
+  const bf::calib::GravityParams p = bf::calib::read_param_file(in);
+  const bf::calib::GravityParams t = bf::calib::demo_params();
+  CHECK(std::abs(p.weight_n - t.weight_n) < 0.005 * t.weight_n);
+  CHECK((p.cog_mm - t.cog_mm).cwiseAbs().maxCoeff() < 1.0);
+}
+
+TEST(CalibCli, NarrowPosesPrintAdvice) {
+  std::string out;
+  CHECK_EQUAL(0, beltforce("--simulate 20 --a-range 8 --b-range 8 --c-range 8 --out " + dir + "/poses.csv", out));
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv", out));
+  CHECK(has(out, "advice: pose set poorly conditioned"));
+}
+
+TEST(CalibCli, BadCsvFailsNamingTheLine) {
+  std::ofstream(dir + "/bad.csv") << "A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,2,3,4,5,6,7,8,9\n1,2,3,4,5,x,7,8,9\n";
+  std::string out;
+  CHECK_EQUAL(1, beltforce("--csv " + dir + "/bad.csv", out));
+  CHECK(has(out, "bad.csv: line 3, column 'Fz': 'x' is not a number"));
+}
+
+TEST(CalibCli, UsageErrors) {
+  std::string out;
+  CHECK_EQUAL(2, beltforce("", out));
+  CHECK_EQUAL(2, beltforce("--frobnicate", out));
+  CHECK(has(out, "unknown argument '--frobnicate'"));
+  CHECK_EQUAL(0, beltforce("--help", out));
+  CHECK(has(out, "usage: beltforce calib --csv FILE"));
+  CHECK_EQUAL(2, beltforce("--simulate many", out));
+  CHECK_EQUAL(2, beltforce("--csv", out));
+  CHECK(has(out, "missing value after --csv"));
+}
