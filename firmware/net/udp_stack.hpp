@@ -1,0 +1,159 @@
+// Minimal Ethernet II / ARP / IPv4 / UDP stack for the MCU boards: what RSI needs and nothing
+// else. No heap, fixed buffers, one local address and one UDP port.
+//   ARP       answers requests for our address (RFC 826); learns the sender of requests and
+//             replies for us, and of every IPv4 frame delivered to us, into a small table; static
+//             entries can be given in the configuration (the robot's KLI address is fixed).
+//   IPv4      version 4, header checksum verified (RFC 791/1071), options skipped, fragments,
+//             broadcast/multicast and other protocols dropped;
+//   UDP       checksum verified when present (RFC 768: 0 = none), computed on send; only our port
+//             is delivered, into a queue of kRxSlots datagrams (full queue: the newest is dropped
+//             and counted).
+// Anything else is dropped with its own counter (NetCounters): counted, never fatal.
+// Byte order: network (big-endian) on the wire, host order in Endpoint and NetConfig.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "hal/datagram.hpp"
+
+namespace bf::net {
+
+using MacAddr = std::array<std::uint8_t, 6>;
+
+inline constexpr std::size_t kEthHeader = 14, kIpHeader = 20, kUdpHeader = 8;
+inline constexpr std::size_t kMtu = 1500;
+inline constexpr std::size_t kMaxFrame = kEthHeader + kMtu;             // without FCS
+inline constexpr std::size_t kMaxPayload = kMtu - kIpHeader - kUdpHeader;  // 1472
+inline constexpr std::size_t kArpEntries = 4;
+inline constexpr std::size_t kRxSlots = 2;
+
+struct ArpEntry {
+  std::uint32_t ip = 0;
+  MacAddr mac{};
+  bool valid = false;
+  bool fixed = false;  // from the configuration: never replaced by learning
+};
+
+struct NetConfig {
+  MacAddr mac{};
+  std::uint32_t ip = 0;       // host order, e.g. 0xC0A80102 = 192.168.1.2
+  std::uint16_t udp_port = 0; // local port (RSI: the port in the robot's RSI config, e.g. 49152)
+  std::array<ArpEntry, 2> static_arp{};
+};
+
+struct NetCounters {
+  std::uint32_t rx_frames = 0, rx_udp = 0, tx_frames = 0;
+  std::uint32_t arp_replies = 0, arp_learned = 0;
+  std::uint32_t drop_runt = 0;          // shorter than its headers say
+  std::uint32_t drop_not_for_us = 0;    // other MAC / IP, broadcast IPv4, ARP for others
+  std::uint32_t drop_ethertype = 0;     // neither IPv4 nor ARP (VLAN, IPv6, ...)
+  std::uint32_t drop_ip_header = 0;     // version, IHL, total length
+  std::uint32_t drop_ip_checksum = 0;
+  std::uint32_t drop_fragment = 0;
+  std::uint32_t drop_protocol = 0;      // not UDP (ICMP, TCP, ...)
+  std::uint32_t drop_udp_checksum = 0;
+  std::uint32_t drop_udp_length = 0;
+  std::uint32_t drop_port = 0;          // UDP to another port
+  std::uint32_t drop_queue_full = 0;
+  std::uint32_t drop_too_big = 0;       // receive() buffer too small: dropped, never half-used
+  std::uint32_t tx_no_route = 0;        // send_to an address without ARP entry
+  std::uint32_t tx_errors = 0;          // the MAC refused the frame
+};
+
+// RFC 1071 one's-complement sum over data (odd length padded with zero), folded, not inverted.
+std::uint32_t checksum_add(std::uint32_t sum, std::span<const std::uint8_t> data);
+std::uint16_t checksum_fold(std::uint32_t sum);
+
+class UdpStack {
+ public:
+  explicit UdpStack(const NetConfig& cfg);
+
+  // One received Ethernet frame (without FCS). When it needs an answer (ARP reply) the answer is
+  // written to reply and its length returned; otherwise 0.
+  std::size_t on_frame(std::span<const std::uint8_t> frame, std::span<std::uint8_t> reply);
+
+  // The oldest queued datagram for our port: its length, 0 when none, -1 when it did not fit
+  // (then it is dropped). hal::DatagramPort semantics.
+  std::int32_t pop(std::span<std::uint8_t> buf, hal::Endpoint& from);
+
+  // Builds the Ethernet/IPv4/UDP frame carrying payload to `to`, sourced from our port. Returns
+  // its length, or 0 when `to` has no ARP entry (counted) or the payload is too big.
+  std::size_t build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame);
+
+  const NetCounters& counters() const { return n_; }
+  NetCounters& counters() { return n_; }
+  const ArpEntry* arp_lookup(std::uint32_t ip) const;
+
+ private:
+  std::size_t on_arp(std::span<const std::uint8_t> f, std::span<std::uint8_t> reply);
+  void on_ipv4(std::span<const std::uint8_t> f);
+  void learn(std::uint32_t ip, const std::uint8_t* mac);
+
+  struct Slot {
+    std::array<std::uint8_t, kMaxPayload> data{};
+    std::uint16_t len = 0;
+    hal::Endpoint from{};
+  };
+  NetConfig cfg_;
+  NetCounters n_{};
+  std::array<ArpEntry, kArpEntries> arp_{};
+  std::size_t arp_next_ = 0;  // round-robin replacement among learned entries
+  std::array<Slot, kRxSlots> rx_{};
+  std::size_t rx_head_ = 0, rx_count_ = 0;
+  std::uint16_t ip_id_ = 0;
+};
+
+// An Ethernet MAC as the stack needs it: poll one received frame into buf (its length, 0 when
+// none), queue one frame for transmission. hal/stm32h7/eth_mac and the tests' fake satisfy it.
+template <class T>
+concept EthernetMac = requires(T& m, std::span<std::uint8_t> rx, std::span<const std::uint8_t> tx) {
+  { m.receive(rx) } -> std::same_as<std::int32_t>;
+  { m.send(tx) } -> std::same_as<hal::IoResult>;
+};
+
+// hal::DatagramPort over a MAC: receive() drains the MAC (answering ARP on the way) until a
+// datagram for us is queued; send_to() builds and sends one frame.
+template <EthernetMac Mac>
+class UdpPort {
+ public:
+  UdpPort(Mac& mac, const NetConfig& cfg) : mac_(mac), stack_(cfg) {}
+
+  std::int32_t receive(std::span<std::uint8_t> buf, hal::Endpoint& from) {
+    for (int budget = 8; budget > 0; --budget) {  // bounded work per call
+      std::int32_t q = stack_.pop(buf, from);
+      if (q != 0) return q;
+      const std::int32_t n = mac_.receive(frame_);
+      if (n <= 0) return 0;
+      const std::size_t r = stack_.on_frame(std::span<const std::uint8_t>(frame_.data(), static_cast<std::size_t>(n)), reply_);
+      if (r > 0) send_frame(std::span<const std::uint8_t>(reply_.data(), r));
+    }
+    return stack_.pop(buf, from);
+  }
+
+  hal::IoResult send_to(std::span<const std::uint8_t> payload, const hal::Endpoint& to) {
+    const std::size_t n = stack_.build(payload, to, reply_);
+    if (n == 0) return hal::IoResult::Error;
+    return send_frame(std::span<const std::uint8_t>(reply_.data(), n));
+  }
+
+  UdpStack& stack() { return stack_; }
+
+ private:
+  hal::IoResult send_frame(std::span<const std::uint8_t> f) {
+    const hal::IoResult r = mac_.send(f);
+    if (r == hal::IoResult::Ok)
+      ++stack_.counters().tx_frames;
+    else
+      ++stack_.counters().tx_errors;
+    return r;
+  }
+  Mac& mac_;
+  UdpStack stack_;
+  std::array<std::uint8_t, kMaxFrame> frame_{};
+  std::array<std::uint8_t, kMaxFrame> reply_{};
+};
+
+}  // namespace bf::net

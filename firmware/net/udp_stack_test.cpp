@@ -1,0 +1,275 @@
+// The MCU's UDP stack on hand-built frames: RFC test vectors for the checksums, ARP, delivery,
+// and every drop path with its counter. Portable: also runs on the Cortex-M7 target.
+#include "firmware/net/udp_stack.hpp"
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using namespace bf::net;
+
+namespace {
+
+constexpr MacAddr kOurMac{0x02, 0x42, 0x46, 0x00, 0x00, 0x02};
+constexpr MacAddr kRobotMac{0x00, 0x1B, 0x21, 0xAA, 0xBB, 0xCC};
+constexpr std::uint32_t kOurIp = 0xC0A80102, kRobotIp = 0xC0A80101;  // 192.168.1.2 / .1
+constexpr std::uint16_t kRsiPort = 49152, kRobotPort = 59152;
+
+NetConfig our_config() {
+  NetConfig c;
+  c.mac = kOurMac;
+  c.ip = kOurIp;
+  c.udp_port = kRsiPort;
+  return c;
+}
+// The robot's side, to build frames towards us with the same code path an independent peer
+// would use (checked against the RFC vectors below).
+NetConfig robot_config() {
+  NetConfig c;
+  c.mac = kRobotMac;
+  c.ip = kRobotIp;
+  c.udp_port = kRobotPort;
+  c.static_arp[0] = ArpEntry{kOurIp, kOurMac, true, true};
+  return c;
+}
+
+std::array<std::uint8_t, kMaxFrame> g_frame, g_reply;
+std::array<std::uint8_t, kMaxPayload> g_buf;
+
+std::span<const std::uint8_t> bytes(const char* s, std::size_t n) {
+  return {reinterpret_cast<const std::uint8_t*>(s), n};
+}
+
+std::size_t robot_frame(const char* payload, std::size_t n, std::uint16_t dst_port = kRsiPort) {
+  UdpStack robot(robot_config());
+  return robot.build(bytes(payload, n), hal::Endpoint{kOurIp, dst_port}, g_frame);
+}
+
+void fix_ip_checksum(std::uint8_t* ip) {
+  ip[10] = ip[11] = 0;
+  const std::uint16_t c = static_cast<std::uint16_t>(~checksum_fold(checksum_add(0, std::span<const std::uint8_t>(ip, 20))));
+  ip[10] = static_cast<std::uint8_t>(c >> 8);
+  ip[11] = static_cast<std::uint8_t>(c);
+}
+
+std::size_t arp_request(std::uint32_t target_ip) {
+  std::uint8_t* f = g_frame.data();
+  for (std::size_t i = 0; i < 60; ++i) f[i] = 0;
+  for (int i = 0; i < 6; ++i) f[i] = 0xFF;
+  for (int i = 0; i < 6; ++i) f[6 + i] = kRobotMac[static_cast<std::size_t>(i)];
+  f[12] = 0x08;
+  f[13] = 0x06;
+  const std::uint8_t hdr[8] = {0, 1, 0x08, 0x00, 6, 4, 0, 1};
+  for (int i = 0; i < 8; ++i) f[14 + i] = hdr[i];
+  for (int i = 0; i < 6; ++i) f[22 + i] = kRobotMac[static_cast<std::size_t>(i)];
+  f[28] = 192, f[29] = 168, f[30] = 1, f[31] = 1;
+  f[38] = static_cast<std::uint8_t>(target_ip >> 24), f[39] = static_cast<std::uint8_t>(target_ip >> 16);
+  f[40] = static_cast<std::uint8_t>(target_ip >> 8), f[41] = static_cast<std::uint8_t>(target_ip);
+  return 60;
+}
+
+}  // namespace
+
+TEST_GROUP(UdpStack){};
+
+TEST(UdpStack, ChecksumRfc1071ExampleAndIpv4HeaderVector) {
+  // RFC 1071 §3: 00 01 f2 03 f4 f5 f6 f7 sums to 0xddf2.
+  const std::uint8_t rfc[] = {0x00, 0x01, 0xf2, 0x03, 0xf4, 0xf5, 0xf6, 0xf7};
+  LONGS_EQUAL(0xddf2, checksum_fold(checksum_add(0, rfc)));
+  // A classic IPv4 header (192.168.0.1 -> 192.168.0.199, UDP, len 0x73): checksum 0xb861.
+  std::uint8_t ip[20] = {0x45, 0x00, 0x00, 0x73, 0x00, 0x00, 0x40, 0x00, 0x40, 0x11,
+                         0x00, 0x00, 0xc0, 0xa8, 0x00, 0x01, 0xc0, 0xa8, 0x00, 0xc7};
+  fix_ip_checksum(ip);
+  LONGS_EQUAL(0xb8, ip[10]);
+  LONGS_EQUAL(0x61, ip[11]);
+  LONGS_EQUAL(0xFFFF, checksum_fold(checksum_add(0, ip)));
+  const std::uint8_t odd[] = {0x12, 0x34, 0x56};  // odd length: last byte padded with zero
+  LONGS_EQUAL(0x1234 + 0x5600, checksum_fold(checksum_add(0, odd)));
+}
+
+TEST(UdpStack, AnswersArpForItsAddressAndLearnsTheRequester) {
+  UdpStack s(our_config());
+  const std::size_t n = arp_request(kOurIp);
+  const std::size_t r = s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(60, r);
+  for (std::size_t i = 0; i < 6; ++i) {
+    LONGS_EQUAL(kRobotMac[i], g_reply[i]);        // to the requester
+    LONGS_EQUAL(kOurMac[i], g_reply[6 + i]);      // from us
+    LONGS_EQUAL(kOurMac[i], g_reply[22 + i]);     // sender hardware address
+    LONGS_EQUAL(kRobotMac[i], g_reply[32 + i]);   // target hardware address
+  }
+  LONGS_EQUAL(0x08, g_reply[12]);
+  LONGS_EQUAL(0x06, g_reply[13]);
+  LONGS_EQUAL(2, g_reply[21]);  // op = reply
+  LONGS_EQUAL(192, g_reply[28]);
+  LONGS_EQUAL(2, g_reply[31]);  // sender IP = ours
+  LONGS_EQUAL(1, g_reply[41]);  // target IP = the robot's
+  const ArpEntry* e = s.arp_lookup(kRobotIp);
+  CHECK(e != nullptr);
+  LONGS_EQUAL(kRobotMac[5], e->mac[5]);
+  LONGS_EQUAL(1, s.counters().arp_replies);
+}
+
+TEST(UdpStack, IgnoresArpForOthersAndShortArp) {
+  UdpStack s(our_config());
+  LONGS_EQUAL(0, s.on_frame(std::span<const std::uint8_t>(g_frame.data(), arp_request(0xC0A80163)), g_reply));
+  LONGS_EQUAL(1, s.counters().drop_not_for_us);
+  CHECK(s.arp_lookup(kRobotIp) == nullptr);
+  LONGS_EQUAL(0, s.on_frame(std::span<const std::uint8_t>(g_frame.data(), 30), g_reply));
+  LONGS_EQUAL(1, s.counters().drop_runt);
+}
+
+TEST(UdpStack, DeliversAValidDatagramWithItsSender) {
+  UdpStack s(our_config());
+  const char msg[] = "<Rob Type=\"KUKA\"><IPOC>4208</IPOC></Rob>";
+  const std::size_t n = robot_frame(msg, sizeof msg - 1);
+  CHECK(n > 0);
+  LONGS_EQUAL(0, s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply));
+  hal::Endpoint from;
+  LONGS_EQUAL(static_cast<long>(sizeof msg - 1), s.pop(g_buf, from));
+  MEMCMP_EQUAL(msg, g_buf.data(), sizeof msg - 1);
+  LONGS_EQUAL(kRobotIp, from.ipv4);
+  LONGS_EQUAL(kRobotPort, from.port);
+  LONGS_EQUAL(0, s.pop(g_buf, from));
+  // The sender was learned: we can answer without an ARP exchange.
+  const char ans[] = "<Sen Type=\"BF\"/>";
+  const std::size_t m = s.build(bytes(ans, sizeof ans - 1), from, g_reply);
+  CHECK(m >= 60);
+  LONGS_EQUAL(kRobotMac[0], g_reply[0]);
+  LONGS_EQUAL(0xFFFF, checksum_fold(checksum_add(0, std::span<const std::uint8_t>(&g_reply[14], 20))));
+}
+
+TEST(UdpStack, CorruptionIsCaughtByTheChecksums) {
+  UdpStack s(our_config());
+  const char msg[] = "payload";
+  std::size_t n = robot_frame(msg, sizeof msg - 1);
+  g_frame[14 + 20 + 8 + 2] ^= 0x01;  // one payload bit
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_udp_checksum);
+  n = robot_frame(msg, sizeof msg - 1);
+  g_frame[14 + 8] ^= 0x01;  // TTL: IP header checksum
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_ip_checksum);
+  n = robot_frame(msg, sizeof msg - 1);
+  g_frame[14 + 20 + 6] = 0;  // no UDP checksum: allowed in IPv4
+  g_frame[14 + 20 + 7] = 0;
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().rx_udp);
+}
+
+TEST(UdpStack, DropsFragmentsOtherProtocolsPortsAndAddresses) {
+  UdpStack s(our_config());
+  const char msg[] = "x";
+  std::size_t n = robot_frame(msg, 1);
+  g_frame[14 + 6] = 0x20;  // MF
+  fix_ip_checksum(&g_frame[14]);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_fragment);
+
+  n = robot_frame(msg, 1);
+  g_frame[14 + 9] = 6;  // TCP
+  fix_ip_checksum(&g_frame[14]);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_protocol);
+
+  n = robot_frame(msg, 1, 5000);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_port);
+
+  n = robot_frame(msg, 1);
+  g_frame[14 + 19] = 3;  // another destination IP
+  fix_ip_checksum(&g_frame[14]);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_not_for_us);
+
+  n = robot_frame(msg, 1);
+  g_frame[0] ^= 0x04;  // another destination MAC
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(2, s.counters().drop_not_for_us);
+
+  n = robot_frame(msg, 1);
+  g_frame[12] = 0x86;  // IPv6
+  g_frame[13] = 0xDD;
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_ethertype);
+
+  n = robot_frame(msg, 1);
+  g_frame[14 + 3] = 0xFF;  // total length beyond the frame
+  fix_ip_checksum(&g_frame[14]);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_ip_header);
+
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), 20), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_runt);
+  LONGS_EQUAL(0, s.counters().rx_udp);
+}
+
+TEST(UdpStack, FullQueueDropsTheNewestAndSmallBufferDropsTheDatagram) {
+  UdpStack s(our_config());
+  const char a[] = "first", b[] = "second", c[] = "third";
+  for (const char* m : {a, b, c}) {
+    std::size_t len = 0;
+    while (m[len] != '\0') ++len;
+    const std::size_t n = robot_frame(m, len);
+    s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  }
+  LONGS_EQUAL(1, s.counters().drop_queue_full);
+  hal::Endpoint from;
+  std::uint8_t tiny[3];
+  LONGS_EQUAL(-1, s.pop(tiny, from));  // "first" does not fit: dropped, never half-used
+  LONGS_EQUAL(1, s.counters().drop_too_big);
+  LONGS_EQUAL(6, s.pop(g_buf, from));
+  MEMCMP_EQUAL("second", g_buf.data(), 6);
+  LONGS_EQUAL(0, s.pop(g_buf, from));
+}
+
+TEST(UdpStack, SendWithoutArpEntryOrTooBigIsRefused) {
+  UdpStack s(our_config());
+  LONGS_EQUAL(0, s.build(bytes("x", 1), hal::Endpoint{kRobotIp, 1}, g_reply));
+  LONGS_EQUAL(1, s.counters().tx_no_route);
+  static std::array<std::uint8_t, kMaxPayload + 1> big{};
+  LONGS_EQUAL(0, s.build(big, hal::Endpoint{kRobotIp, 1}, g_reply));
+}
+
+namespace {
+struct FakeMac {
+  std::array<std::uint8_t, kMaxFrame> in{}, out{};
+  std::size_t in_len = 0, out_len = 0;
+  int sent = 0;
+  std::int32_t receive(std::span<std::uint8_t> buf) {
+    if (in_len == 0) return 0;
+    for (std::size_t i = 0; i < in_len; ++i) buf[i] = in[i];
+    const auto n = static_cast<std::int32_t>(in_len);
+    in_len = 0;
+    return n;
+  }
+  hal::IoResult send(std::span<const std::uint8_t> f) {
+    for (std::size_t i = 0; i < f.size(); ++i) out[i] = f[i];
+    out_len = f.size();
+    ++sent;
+    return hal::IoResult::Ok;
+  }
+};
+FakeMac g_mac;
+}  // namespace
+
+TEST(UdpStack, UdpPortIsADatagramPortThatAnswersArpOnTheWay) {
+  static_assert(hal::DatagramPort<UdpPort<FakeMac>>);
+  static UdpPort<FakeMac> port(g_mac, our_config());
+  g_mac.in_len = arp_request(kOurIp);
+  for (std::size_t i = 0; i < g_mac.in_len; ++i) g_mac.in[i] = g_frame[i];
+  hal::Endpoint from;
+  LONGS_EQUAL(0, port.receive(g_buf, from));  // ARP only: answered, nothing delivered
+  LONGS_EQUAL(1, g_mac.sent);
+  LONGS_EQUAL(2, g_mac.out[21]);
+  const char msg[] = "<Rob/>";
+  g_mac.in_len = robot_frame(msg, 6);
+  for (std::size_t i = 0; i < g_mac.in_len; ++i) g_mac.in[i] = g_frame[i];
+  LONGS_EQUAL(6, port.receive(g_buf, from));
+  CHECK(hal::IoResult::Ok == port.send_to(bytes("<Sen/>", 6), from));
+  LONGS_EQUAL(2, g_mac.sent);
+  LONGS_EQUAL(0x11, g_mac.out[14 + 9]);  // UDP
+}

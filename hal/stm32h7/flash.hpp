@@ -1,0 +1,31 @@
+// STM32H743 embedded flash primitives for the parameter store (firmware/params/two_sector_store.hpp,
+// concept SectorFlash): two 128 KiB sectors at the end of bank 2 (sectors 6 and 7, 0x081C0000 and
+// 0x081E0000; linker/mem_stm32h743.ld keeps code out of them). Programming unit: one 256-bit
+// flash word (32 bytes, RM0433 §4.3.9); erased flash reads 0xFF.
+// erase/program block the caller for the flash operation (sector erase ~1-2 s typical, RM0433
+// and the datasheet's t_ERASE128KB; a flash word ~16 us) and must therefore only run while the
+// cell is idle (firmware/params decides when); reads are plain memory reads. Both fail (false)
+// on any error flag, which they clear. The D-cache lines of the range are invalidated after
+// each change so later reads see the flash, not stale cache.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+namespace bf::stm32h7 {
+
+class ParamFlash {
+ public:
+  static constexpr std::uint32_t kSectors[2] = {6, 7};  // bank 2
+  static constexpr std::uint32_t kBank = 2;
+
+  std::uint32_t sector_size() const { return 128 * 1024; }
+  std::uint32_t program_unit() const { return 32; }
+  bool erase(std::uint8_t sector);
+  bool program(std::uint8_t sector, std::uint32_t offset, std::span<const std::uint8_t> in);
+  bool read(std::uint8_t sector, std::uint32_t offset, std::span<std::uint8_t> out) const;
+
+  static std::uint32_t address(std::uint8_t sector, std::uint32_t offset);
+};
+
+}  // namespace bf::stm32h7
