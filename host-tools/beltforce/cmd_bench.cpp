@@ -4,6 +4,8 @@
 // divides the difference in instructions by the difference in N: the exact cost of one step.
 //   worst:   |e| >= delta_on every cycle, so FC2 runs every step (the longest path)
 //   typical: |e| mostly inside FC1's domain, FC2 off most of the time
+#include <time.h>
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -56,6 +58,8 @@ int bench_controller(const bf::cli::Args& args) {
   bf::control::FuzzyPidState st{};
   std::int64_t sum = 0;
   long fc2 = 0;
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
     const Input& c = in[static_cast<std::size_t>(k) & 1023u];
@@ -65,10 +69,14 @@ int bench_controller(const bf::cli::Args& args) {
     fc2 += o.fc2_on;
   }
   const auto t1 = std::chrono::steady_clock::now();
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
   const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
-  std::printf("controller step (speed gain + FC1 + FC2 + PID), inputs %s: %ld steps, %.1f ns/step, FC2 on %.0f %%, checksum %lld\n",
-              worst ? "worst" : "typical", steps, ns / static_cast<double>(steps), 100.0 * static_cast<double>(fc2) / static_cast<double>(steps),
-              static_cast<long long>(sum));
+  const double cpu_ns = (static_cast<double>(c1.tv_sec - c0.tv_sec) * 1e9 + static_cast<double>(c1.tv_nsec - c0.tv_nsec));
+  const double n = static_cast<double>(steps);
+  // CPU time is the figure to quote on a shared machine; wall time includes other processes' slices.
+  std::printf("controller step (speed gain + FC1 + FC2 + PID), inputs %s: %ld steps, %.1f ns/step CPU, %.1f ns/step wall, "
+              "FC2 on %.0f %%, checksum %lld\n",
+              worst ? "worst" : "typical", steps, cpu_ns / n, ns / n, 100.0 * static_cast<double>(fc2) / n, static_cast<long long>(sum));
   return 0;
 }
 
