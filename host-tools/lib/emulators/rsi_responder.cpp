@@ -1,8 +1,12 @@
 #include "host-tools/lib/emulators/rsi_responder.hpp"
 
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 
+#include <algorithm>
 #include <array>
+#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -12,6 +16,14 @@
 namespace bf::emu {
 
 namespace {
+
+// SCHED_FIFO for the calling thread; false when not permitted (then it runs as before).
+bool make_realtime(int prio) {
+  if (prio <= 0) return false;
+  sched_param sp{};
+  sp.sched_priority = prio;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+}
 
 // One firmware cycle: poll the link, limit the request, reply. Returns whether a reply went out.
 template <class Port>
@@ -103,6 +115,7 @@ ResponderStats UdpRsiResponder::stats() const {
 }
 
 void UdpRsiResponder::run() {
+  make_realtime(cfg_.rt_priority);
   rsi::LimiterState lim;
   std::uint64_t replies = 0;
   while (!stop_.load(std::memory_order_relaxed)) {
@@ -126,17 +139,23 @@ struct UdpEcho::Link {
   hal::UdpLink udp;
 };
 
-UdpEcho::UdpEcho(hal::Endpoint bind, std::size_t reply_size) : link_(std::make_unique<Link>()), reply_size_(reply_size) {
+UdpEcho::UdpEcho(hal::Endpoint bind, std::size_t reply_size, int rt_priority)
+    : link_(std::make_unique<Link>()), reply_size_(reply_size) {
   if (!link_->udp.open(bind)) throw std::runtime_error("udp echo: " + link_->udp.error());
   local_ = link_->udp.local();
-  thread_ = std::thread([this] {
+  thread_ = std::thread([this, rt_priority] {
+    make_realtime(rt_priority);
     std::vector<std::uint8_t> reply(reply_size_, static_cast<std::uint8_t>('x'));
     std::array<std::uint8_t, 2048> buf{};
     while (!stop_.load(std::memory_order_relaxed)) {
       pollfd p{link_->udp.fd(), POLLIN, 0};
       if (poll(&p, 1, 20) <= 0) continue;
       hal::Endpoint from{};
-      while (link_->udp.receive(buf, from) > 0) {
+      std::int32_t n = 0;
+      while ((n = link_->udp.receive(buf, from)) > 0) {
+        // The request's tail (its IPOC) goes to the reply's tail: a copy, no parsing.
+        const std::size_t tail = std::min<std::size_t>({static_cast<std::size_t>(n), reply.size(), 40});
+        std::memcpy(reply.data() + reply.size() - tail, buf.data() + static_cast<std::size_t>(n) - tail, tail);
         if (link_->udp.send_to(reply, from) == hal::IoResult::Ok) answered_.fetch_add(1);
       }
     }

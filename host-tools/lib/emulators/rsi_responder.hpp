@@ -24,6 +24,7 @@ struct ResponderConfig {
   rsi::LimiterConfig limits{};
   Pose6 request{};                 // requested increment per cycle (mm, deg), before limiting
   std::uint64_t stop_after = 0;    // send <Stop>1</Stop> in this many-th reply (0: never)
+  int rt_priority = 0;             // UDP responder thread: SCHED_FIFO priority (0: leave the scheduler alone)
 };
 
 struct ResponderStats {
@@ -70,11 +71,11 @@ class UdpRsiResponder {
   std::unique_ptr<Link> link_;
 };
 
-// Bare UDP echo for comparison: answers every datagram with a fixed reply of `reply_size` bytes,
-// without parsing.
+// Bare UDP echo for comparison: answers every datagram with a reply of `reply_size` bytes whose
+// last 40 bytes are the request's last 40 (where the IPOC is), without parsing.
 class UdpEcho {
  public:
-  UdpEcho(hal::Endpoint bind, std::size_t reply_size);
+  UdpEcho(hal::Endpoint bind, std::size_t reply_size, int rt_priority = 0);
   ~UdpEcho();
   hal::Endpoint local() const { return local_; }
   void stop();

@@ -1,0 +1,39 @@
+<?xml version="1.0" encoding="utf-8"?>
+<!-- RSI ethernet object configuration for the beltforce coprocessor (copy to
+     C:\KRC\ROBOTER\Config\User\Common\SensorInterface\ on the controller).
+     Must match what the firmware expects (docs/rsi.md):
+       - IP_NUMBER / PORT: the coprocessor's address and beltforced's --rsi-bind port (49152);
+       - SENTYPE: the <Sen Type> string the firmware writes (LinkConfig::sen_type, default ImFree);
+       - SEND: RIst, RSol, AIPos, ASPos, Delay (the firmware parses what is there);
+       - RECEIVE: RKorr.X..C as RELATIVE per-cycle increments (set in the RSI diagram / ST_PATHCORR),
+         HOLDON="1" as the project requires (see docs/rsi.md: in RELATIVE mode this repeats the last
+         increment when a reply is missing; the firmware's max_step bounds that repetition).
+     Keep every packet below 1024 bytes: both sides use 1024-byte buffers. -->
+<ROOT>
+  <CONFIG>
+    <IP_NUMBER>192.168.1.10</IP_NUMBER>   <!-- beltforce coprocessor -->
+    <PORT>49152</PORT>
+    <SENTYPE>ImFree</SENTYPE>
+    <ONLYSEND>FALSE</ONLYSEND>
+  </CONFIG>
+  <SEND>
+    <ELEMENTS>
+      <ELEMENT TAG="DEF_RIst" TYPE="DOUBLE" INDX="INTERNAL" />
+      <ELEMENT TAG="DEF_RSol" TYPE="DOUBLE" INDX="INTERNAL" />
+      <ELEMENT TAG="DEF_AIPos" TYPE="DOUBLE" INDX="INTERNAL" />
+      <ELEMENT TAG="DEF_ASPos" TYPE="DOUBLE" INDX="INTERNAL" />
+      <ELEMENT TAG="DEF_Delay" TYPE="LONG" INDX="INTERNAL" />
+    </ELEMENTS>
+  </SEND>
+  <RECEIVE>
+    <ELEMENTS>
+      <ELEMENT TAG="RKorr.X" TYPE="DOUBLE" INDX="1" HOLDON="1" />
+      <ELEMENT TAG="RKorr.Y" TYPE="DOUBLE" INDX="2" HOLDON="1" />
+      <ELEMENT TAG="RKorr.Z" TYPE="DOUBLE" INDX="3" HOLDON="1" />
+      <ELEMENT TAG="RKorr.A" TYPE="DOUBLE" INDX="4" HOLDON="1" />
+      <ELEMENT TAG="RKorr.B" TYPE="DOUBLE" INDX="5" HOLDON="1" />
+      <ELEMENT TAG="RKorr.C" TYPE="DOUBLE" INDX="6" HOLDON="1" />
+      <ELEMENT TAG="Stop" TYPE="BOOL" INDX="7" HOLDON="0" />
+    </ELEMENTS>
+  </RECEIVE>
+</ROOT>
