@@ -8,6 +8,16 @@
 namespace bf::stm32h7 {
 
 inline volatile std::uint32_t& reg(std::uint32_t addr) { return *reinterpret_cast<volatile std::uint32_t*>(addr); }
+// Reads a register and discards the value: after enabling a peripheral clock in RCC, the
+// read-back makes sure the enable took effect before the peripheral's first access (RM0433 §8.5.10).
+inline void read_back(std::uint32_t addr) {
+  const std::uint32_t v = reg(addr);
+  (void)v;
+}
+// Busy-waits about n core cycles (not for timing anything precise).
+inline void spin(std::uint32_t n) {
+  for (std::uint32_t i = 0; i < n; ++i) asm volatile("nop");
+}
 
 // --- RCC, §8.7 (base 0x5802_4400) -------------------------------------------------------------
 namespace rcc {

@@ -1,0 +1,41 @@
+# boards/nucleo-h743zi: STM32H743ZI on the NUCLEO-H743ZI2, the production image.
+#   beltforce-nucleo.elf/.bin/.hex   + .map, size report against the budgets (build fails above)
+#   target "flash"                   OpenOCD (st-flash when OpenOCD is missing) over the ST-LINK
+include(${PROJECT_SOURCE_DIR}/boards/cortex-m/image.cmake)
+bf_mcu_startup_lib()
+
+set(BF_FLASH_BUDGET 131072 CACHE STRING "Flash budget of the nucleo image, bytes (.isr_vector+.text+.rodata+.data)")
+set(BF_RAM_BUDGET 65536 CACHE STRING "RAM budget of the nucleo image, bytes (DTCM .data+.bss+stack; ETH DMA RAM reported apart)")
+
+file(GLOB BF_STM32H7_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hal/stm32h7/*.cpp)
+list(FILTER BF_STM32H7_SOURCES EXCLUDE REGEX "_test\\.cpp$")
+add_library(bf_hal_stm32h7 STATIC ${BF_STM32H7_SOURCES})
+target_link_libraries(bf_hal_stm32h7 PUBLIC bf_hal)
+bf_firmware_flags(bf_hal_stm32h7)
+
+add_executable(beltforce-nucleo ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/clock_tree.cpp
+               ${CMAKE_CURRENT_SOURCE_DIR}/vectors.cpp)
+target_link_libraries(beltforce-nucleo PRIVATE bf_firmware bf_hal_stm32h7)
+bf_firmware_flags(beltforce-nucleo)
+bf_mcu_image(beltforce-nucleo MEMORY mem_stm32h743.ld)
+add_custom_command(TARGET beltforce-nucleo POST_BUILD
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/size-report.sh $<TARGET_FILE:beltforce-nucleo> ${BF_FLASH_BUDGET} ${BF_RAM_BUDGET}
+  VERBATIM)
+
+# Flashing is for users with a board on USB; CI never runs it.
+find_program(BF_OPENOCD openocd)
+find_program(BF_ST_FLASH st-flash)
+if(BF_OPENOCD)
+  add_custom_target(flash
+    COMMAND ${BF_OPENOCD} -f interface/stlink.cfg -f target/stm32h7x.cfg
+            -c "program $<TARGET_FILE:beltforce-nucleo> verify reset exit"
+    DEPENDS beltforce-nucleo USES_TERMINAL VERBATIM)
+elseif(BF_ST_FLASH)
+  add_custom_target(flash
+    COMMAND ${BF_ST_FLASH} --reset write $<TARGET_FILE_DIR:beltforce-nucleo>/beltforce-nucleo.bin 0x08000000
+    DEPENDS beltforce-nucleo USES_TERMINAL VERBATIM)
+else()
+  add_custom_target(flash
+    COMMAND ${CMAKE_COMMAND} -E echo "flash: install openocd or stlink-tools (scripts/setup.sh lists them)"
+    COMMAND ${CMAKE_COMMAND} -E false VERBATIM)
+endif()

@@ -1,0 +1,102 @@
+// NUCLEO-H743ZI2 production image: the grinding cell (firmware/app/cell.hpp) on the board's
+// peripherals. FDCAN1 (1 Mbit/s, PD0/PD1 to a CAN transceiver) talks to the ATI NETCANOEM; the
+// Ethernet MAC (RMII, LAN8742A) carries RSI to the robot's KLI port through firmware/net's
+// ARP/IPv4/UDP stack; SysTick is the clock; IWDG1 resets the board if the loop stalls.
+// Everything is polled from this one loop; no interrupts except SysTick.
+//
+// Network defaults (docs/wiring.md): this board 192.168.1.2, UDP port 49152 (the robot's RSI
+// config names this address and port), robot KLI 192.168.1.1. MAC address: locally administered
+// (02:...), derived from the STM32's 96-bit unique ID so two boards on one switch differ.
+#include <array>
+#include <cstdint>
+
+#include "boards/nucleo-h743zi/board.hpp"
+#include "firmware/app/cell.hpp"
+#include "firmware/app/cell_config.hpp"
+#include "firmware/net/udp_stack.hpp"
+#include "firmware/params/two_sector_store.hpp"
+#include "hal/stm32h7/eth_mac.hpp"
+#include "hal/stm32h7/fdcan.hpp"
+#include "hal/stm32h7/flash.hpp"
+#include "hal/stm32h7/iwdg.hpp"
+#include "hal/stm32h7/regs.hpp"
+#include "hal/stm32h7/systick_clock.hpp"
+
+namespace {
+
+using namespace bf;
+using namespace bf::stm32h7;
+
+constexpr std::uint32_t kUidBase = 0x1FF1E800;  // RM0433 §61.1: 96-bit unique device ID
+constexpr std::uint32_t kBoardIp = 0xC0A80102, kRobotIp = 0xC0A80101;
+constexpr std::uint16_t kRsiPort = 49152;
+constexpr std::uint32_t kWatchdogMs = 50;  // > 12 ms RSI cycle + the worst flash word program
+
+net::MacAddr board_mac() {
+  const std::uint32_t a = reg(kUidBase) ^ reg(kUidBase + 4) ^ reg(kUidBase + 8);
+  return {0x02, 0x42, static_cast<std::uint8_t>(a >> 24), static_cast<std::uint8_t>(a >> 16),
+          static_cast<std::uint8_t>(a >> 8), static_cast<std::uint8_t>(a)};
+}
+
+void pins_fdcan1() {
+  // PD0 = FDCAN1_RX, PD1 = FDCAN1_TX, AF9 (STM32H743 datasheet Table 9).
+  reg(rcc::AHB4ENR) |= rcc::ahb4enr_gpio('D');
+  read_back(rcc::AHB4ENR);
+  const std::uint32_t b = gpio::base('D');
+  reg(b + gpio::MODER) = (reg(b + gpio::MODER) & ~0xFu) | 0xAu;  // PD0, PD1 alternate function
+  reg(b + gpio::OSPEEDR) |= 0x5u;                                // medium speed is plenty at 1 Mbit/s
+  reg(b + gpio::AFRL) = (reg(b + gpio::AFRL) & ~0xFFu) | 0x99u;
+  reg(rcc::APB1HENR) |= rcc::APB1HENR_FDCANEN;
+  read_back(rcc::APB1HENR);
+}
+
+// Static storage: no heap, and the big objects stay out of the 8 KiB stack.
+Fdcan g_can;
+EthMac g_eth;
+Iwdg g_wdg;
+SysTickClock g_clock;
+ParamFlash g_flash;
+static_assert(params::SectorFlash<ParamFlash>);
+params::TwoSectorStore<ParamFlash> g_store(g_flash);
+
+net::NetConfig net_config() {
+  net::NetConfig c;
+  c.mac = board_mac();
+  c.ip = kBoardIp;
+  c.udp_port = kRsiPort;
+  return c;
+}
+
+}  // namespace
+
+int main() {
+  const bool watchdog_reset = g_wdg.caused_last_reset();
+  SysTickClock::start(nucleo::kCoreHz);
+  pins_fdcan1();
+  (void)g_can.init(FdcanConfig{nucleo::kFdcanKernelHz, 1'000'000, 750, 10});
+  const net::NetConfig ncfg = net_config();
+  (void)g_eth.init(ncfg.mac);  // no link yet is fine: poll_link() below keeps trying
+  static net::UdpPort<EthMac> udp(g_eth, ncfg);
+
+  app::CellConfig cfg = app::default_cell_config();
+  cfg.rsi.robot.ipv4 = kRobotIp;
+  static app::Cell<Fdcan, net::UdpPort<EthMac>, SysTickClock> cell(g_can, udp, g_clock, cfg);
+  // TODO(app): app::Cell has no public way to raise Fault::WatchdogReset yet; the flag is read
+  // (and RCC_RSR cleared) so the next reset is attributed correctly.
+  (void)watchdog_reset;
+  cell.start();
+  g_wdg.start(kWatchdogMs);
+
+  std::uint64_t next_link_check = 0;
+  for (;;) {
+    cell.poll();
+    g_can.poll();
+    (void)cell.on_datagram();
+    const std::uint64_t now = g_clock.now_ns();
+    if (now >= next_link_check) {
+      (void)g_eth.poll_link();
+      next_link_check = now + 500'000'000u;
+    }
+    g_wdg.kick();
+  }
+}
