@@ -171,3 +171,12 @@ TEST(BeltforcedCli, MissingCanInterfaceIsAStartupFailure) {
   LONGS_EQUAL(1, beltforced("--robot 10.0.0.1 --no-realtime --watchdog none --can bfnocan0 --param-file /tmp/bf_none.bin", out));
   CHECK(out.find("no CAN interface 'bfnocan0'") != std::string::npos);
 }
+
+TEST(BeltforcedOptions, ShippedExampleConfigParses) {
+  const std::string path = std::string(BF_SOURCE_DIR) + "/boards/linux-rt/beltforced.conf.example";
+  Options o;
+  const ParseResult r = parse_options({"--config", path}, o);
+  CHECK_TEXT(r.ok, r.error.c_str());
+  UNSIGNED_LONGS_EQUAL(0xC0A80101u, o.robot.ipv4);
+  LONGS_EQUAL(3, o.cpu);
+}

@@ -120,31 +120,44 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
     CHECK(robot.total_correction()[0] != 0.0 || robot.total_correction()[2] != 0.0);
   std::printf("  daemon: %s\n", line.c_str());
 
-  // safe stop: the packet after SIGTERM gets a zero correction and <Stop>1</Stop>
-  CHECK(d.signal(SIGTERM));
-  CHECK_TEXT(d.wait_for("safe stop", 3000, line, log), log.c_str());
+  // safe stop: the robot keeps sending every cycle; after SIGTERM the daemon answers one more
+  // packet with a zero correction and <Stop>1</Stop> and exits. The last reply must be that one.
   hal::UdpLink r;
   CHECK(r.open(hal::Endpoint{kLoopback, 0}));
-  const std::string pkt = robot.next_packet();
-  CHECK(r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
-                  hal::Endpoint{kLoopback, port}) == hal::IoResult::Ok);
+  std::atomic<bool> sending{true};
+  std::thread robot_side([&] {
+    emu::RobotEmulator again(rc);
+    while (sending) {
+      const std::string pkt = again.next_packet();
+      r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
+                hal::Endpoint{kLoopback, port});
+      again.end_cycle();
+      std::this_thread::sleep_for(std::chrono::milliseconds(4));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  CHECK(d.signal(SIGTERM));
+  const int rc_exit = d.wait();
+  sending = false;
+  robot_side.join();
   std::array<std::uint8_t, 1024> buf{};
   hal::Endpoint from{};
-  std::int32_t n = 0;
-  for (int i = 0; i < 2000 && n == 0; ++i) {
-    n = r.receive(buf, from);
-    if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  CHECK_TEXT(n > 0, "no reply after SIGTERM");
-  const auto sen = emu::read_sen(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
-  CHECK(sen.has_value());
+  std::string last;
+  int replies_seen = 0;
+  for (std::int32_t n; (n = r.receive(buf, from)) != 0;)
+    if (n > 0) {
+      last.assign(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n));
+      ++replies_seen;
+    }
+  CHECK_TEXT(replies_seen > 0, "no reply around SIGTERM");
+  const auto sen = emu::read_sen(last);
+  CHECK_TEXT(sen.has_value(), last.c_str());
   if (sen) {
-    CHECK(sen->stop);
+    CHECK_TEXT(sen->stop, last.c_str());
     CHECK(sen->rkorr.has_value());
     if (sen->rkorr)
       for (double v : *sen->rkorr) DOUBLES_EQUAL(0.0, v, 0.0);
   }
-  const int rc_exit = d.wait();
   LONGS_EQUAL(0, rc_exit);
   std::remove(params.c_str());
 }

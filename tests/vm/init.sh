@@ -38,7 +38,7 @@ WORK=$(cat /ctl/workdir)
 [ -d "/newroot$WORK" ] && mount -t 9p -o $O work "/newroot$WORK" || report 95
 echo "host root + $WORK mounted at guest uptime $(cut -d' ' -f1 /proc/uptime) s"
 chroot /newroot /usr/bin/env -i HOME=/root TERM=dumb PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin \
-  /bin/sh /run/ctl/cmd.sh
+  /bin/bash /run/ctl/cmd.sh   # bash: vcan-run.sh quotes with printf %q
 rc=$?
 sync; umount "/newroot$WORK"
 report $rc

@@ -13,14 +13,14 @@ t0=$(date +%s.%N)
 if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   cmake --preset host -B "$BUILD" >/dev/null || { echo "run-vcan-suites: configure failed" >&2; exit 1; }
 fi
-cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" || { echo "run-vcan-suites: build failed" >&2; exit 1; }
+# only what the vcan label runs: an unrelated broken target must not hide the SocketCAN results
+cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_bench beltforced ||
+  { echo "run-vcan-suites: build failed" >&2; exit 1; }
 [ -x "$BUILD/bin/vcan_tests" ] || { echo "run-vcan-suites: $BUILD/bin/vcan_tests missing" >&2; exit 1; }
 
 # the guest script: identify the kernel, run the label, then the benchmark (figure only, never gating)
-GUEST="echo \"guest: \$(uname -a)\"; ctest --test-dir $BUILD -L vcan --output-on-failure; rc=\$?;
-[ \$rc = 0 ] || exit \$rc
-[ -x $BUILD/bin/vcan_latency_bench ] && $BUILD/bin/vcan_latency_bench --frames \${BF_BENCH_FRAMES:-10000} vcan0
-exit \$rc"
+GUEST="echo \"guest: \$(uname -a)\"; ctest --test-dir $BUILD -L vcan --output-on-failure || exit \$?; \
+if [ -x $BUILD/bin/vcan_latency_bench ]; then $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi"
 
 if ip link show vcan0 >/dev/null 2>&1; then
   echo "run-vcan-suites: this host has vcan0, running directly (no VM)"
