@@ -52,7 +52,8 @@ int run_sim_robot(const bf::cli::Args& args) {
   bf::emu::RobotEmulatorConfig cfg;
   bf::emu::UdpRunOptions udp;
   udp.record_latency = true;
-  bool lockstep = false;
+  udp.realtime_priority = true;  // the robot's timing is not the host's: SCHED_FIFO when permitted
+  bool lockstep = false, loopback = false;
   double korr_z = 0.0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -63,13 +64,15 @@ int run_sim_robot(const bf::cli::Args& args) {
     if (a == "--help") {
       std::printf(
           "usage: beltforce sim robot [--sensor HOST:PORT] [--bind HOST:PORT] [--cycle-ms 4|12] [--cycles N]\n"
-          "                           [--timeout N] [--sen-type S] [--no-holdon] [--old-rsi] [--rt]\n"
+          "                           [--timeout N] [--sen-type S] [--no-holdon] [--old-rsi] [--no-rt]\n"
           "       beltforce sim robot --lockstep [--cycles N] [--korr-z MM] [...]\n"
+          "       beltforce sim robot --loopback [--cycles N] [--korr-z MM] [...]\n"
           "Emulates the KUKA controller's RSI side: one <Rob> packet per IPO cycle, IPOC check, late\n"
           "replies counted (Delay) up to Timeout, RELATIVE RKorr integrated through the position-loop lag,\n"
           "POSCORR +-5 mm / +-5 deg monitored, <Stop>1</Stop> honoured. Default sensor 127.0.0.1:49152.\n"
-          "--lockstep answers with the firmware's RsiLink in-process (requesting --korr-z mm per cycle).\n"
-          "--rt asks for SCHED_FIFO (needs CAP_SYS_NICE). Prints a summary and PASS/FAIL (exit 0/1).\n");
+          "--lockstep answers with the firmware's RsiLink in-process (requesting --korr-z mm per cycle);\n"
+          "--loopback runs that firmware path in a thread on a 127.0.0.1 UDP port, the robot in real time.\n"
+          "Runs SCHED_FIFO 80 when permitted (CAP_SYS_NICE; --no-rt: never). Prints a summary and PASS/FAIL (exit 0/1).\n");
       return 0;
     } else if (a == "--sensor") udp.sensor = parse_endpoint(next());
     else if (a == "--bind") udp.bind = parse_endpoint(next());
@@ -83,8 +86,9 @@ int run_sim_robot(const bf::cli::Args& args) {
     else if (a == "--sen-type") cfg.sen_type = next();
     else if (a == "--no-holdon") cfg.holdon = false;
     else if (a == "--old-rsi") cfg.old_rsi_greeting = true;
-    else if (a == "--rt") udp.realtime_priority = true;
+    else if (a == "--no-rt") udp.realtime_priority = false;
     else if (a == "--lockstep") lockstep = true;
+    else if (a == "--loopback") loopback = true;
     else if (a == "--korr-z") korr_z = std::stod(next());
     else throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
   }
@@ -100,6 +104,21 @@ int run_sim_robot(const bf::cli::Args& args) {
     std::printf("firmware link: accepted %u  replies %u  greetings %u  malformed %u  POSCORR-clipped replies %llu\n",
                 st.link.accepted, st.link.replies, st.link.greetings, st.link.malformed,
                 static_cast<unsigned long long>(st.total_clipped));
+  } else if (loopback) {
+    bf::emu::ResponderConfig rc;
+    if (!rc.link.sen_type.set(cfg.sen_type)) throw std::invalid_argument("--sen-type: letters, digits, '_' and '-' only");
+    rc.link.robot = bf::hal::Endpoint{udp.bind.ipv4, 0};
+    rc.request.z = bf::fx::q16::from_double(korr_z);
+    rc.rt_priority = udp.realtime_priority ? 80 : 0;
+    bf::emu::UdpRsiResponder fw(rc, bf::hal::Endpoint{0x7F000001, 0});
+    udp.sensor = fw.local();
+    std::printf("robot emulator -> firmware RsiLink on 127.0.0.1:%u, cycle %.0f ms, %llu cycles\n", udp.sensor.port,
+                cfg.cycle_s * 1e3, static_cast<unsigned long long>(udp.cycles));
+    s = bf::emu::run_udp(emu, udp);
+    fw.stop();
+    const auto st = fw.stats();
+    std::printf("firmware link: datagrams %u  accepted %u  replies %u  wrong peer %u  malformed %u\n", st.link.datagrams,
+                st.link.accepted, st.link.replies, st.link.wrong_peer, st.link.malformed);
   } else {
     std::printf("robot emulator -> %s:%u, cycle %.0f ms, %llu cycles\n", bf::hal::format_ipv4(udp.sensor.ipv4).c_str(),
                 udp.sensor.port, cfg.cycle_s * 1e3, static_cast<unsigned long long>(udp.cycles));
