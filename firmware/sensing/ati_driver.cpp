@@ -111,8 +111,8 @@ void AtiDriverCore::enter_running(std::uint64_t now_ns) {
   outstanding_ = false;
   next_poll_ = now_ns;
   consecutive_failures_ = 0;
-  prev_warn_ = 0;
-  prev_watchdog_ = false;
+  // prev_warn_ and prev_watchdog_ survive a restart: a status bit the board keeps set is counted
+  // once and restarts once, not in a loop.
   same_count_ = 0;
   stuck_ = false;
 }

@@ -386,3 +386,16 @@ TEST(AtiDriverEmulator, WatchdogResetOnAnotherSlotRerunsStartup) {
   UNSIGNED_LONGS_EQUAL(2, rig.drv.core().stats().startups);
   UNSIGNED_LONGS_EQUAL(1, rig.emu.active_slot());
 }
+
+TEST(AtiDriverEmulator, StickyWatchdogBitRestartsOnlyOnce) {
+  auto dcfg = driver_cfg();
+  dcfg.calibration_slot = 1;
+  AtiRig rig(quiet_emulator(), dcfg);
+  rig.start();
+  CHECK(rig.run_until_running());
+  rig.emu.faults().status_bits = status::kWatchdogReset;  // never cleared
+  rig.run_for_ms(200);
+  CHECK(rig.drv.core().state() == AtiState::Running);
+  UNSIGNED_LONGS_EQUAL(2, rig.drv.core().stats().startups);
+  UNSIGNED_LONGS_EQUAL(1, rig.log.count(Fault::SensorStatusWarning));
+}
