@@ -90,3 +90,10 @@ foreach(probe malloc new)
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_probe_${probe}_allowed)
   set_tests_properties(heap_guard_opt_out_links_${probe} PROPERTIES LABELS "target")
 endforeach()
+
+# --- RSI over the emulated LAN9118 (run-rsi-lan9118.sh; needs the host's beltforce CLI) ------
+add_executable(rsi_node ${CMAKE_CURRENT_SOURCE_DIR}/rsi_node_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lan9118.cpp)
+target_link_libraries(rsi_node PRIVATE bf_firmware bf_board_qemu)
+target_link_options(rsi_node PRIVATE ${BF_NANO})
+bf_firmware_flags(rsi_node)
+bf_mcu_image(rsi_node MEMORY mem_mps2_an500.ld)

@@ -8,6 +8,10 @@
 #        step_instruction_budget           instructions per full control step <= BF_STEP_BUDGET
 #        heap_guard_rejects_{malloc,new}   the link of an allocating object must fail (linker ASSERT)
 #        heap_guard_opt_out_links_*        ... and succeed with --defsym=__ALLOW_HEAP__=1
+#   4. when a host beltforce CLI exists (BF_BELTFORCE, or build/host/bin/beltforce): the RSI path on
+#      the target ISA, run-rsi-lan9118.sh (robot emulator <-> rsi_node.elf over QEMU's LAN9118).
+#      Real time under TCG on a shared machine gives late replies, so its verdict is printed but
+#      only fails this script with BF_RSI_STRICT=1.
 # Exits with ctest's status. Env: BF_TARGET_CACHE, BF_TARGET_BUILD (dirs), JOBS.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -33,5 +37,17 @@ if [ -f "$LOG" ]; then
   grep -E '^(OK|Errors) \(' "$LOG" || echo "(no CppUTest summary: the image did not finish)"
   echo "--- instruction counts:"
   sed -n '/^Cortex-M7 instructions per call/,/^\(ok\|FAIL\):/p' "$LOG"
+fi
+BELTFORCE=${BF_BELTFORCE:-$ROOT/build/host/bin/beltforce}
+if [ -x "$BELTFORCE" ]; then
+  echo "--- RSI over the emulated LAN9118 (robot emulator, 500 cycles of 12 ms):"
+  if boards/qemu-mps2-an500/run-rsi-lan9118.sh "$BUILD/bin/rsi_node.elf" "$BELTFORCE" 500 12; then
+    echo "rsi-lan9118: PASS"
+  else
+    echo "rsi-lan9118: FAIL$([ "${BF_RSI_STRICT:-0}" = 1 ] || echo ' (not gating: set BF_RSI_STRICT=1)')"
+    [ "${BF_RSI_STRICT:-0}" = 1 ] && rc=1
+  fi
+else
+  echo "--- RSI over the emulated LAN9118: skipped (no host beltforce at $BELTFORCE)"
 fi
 exit $rc
