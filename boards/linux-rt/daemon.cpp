@@ -42,41 +42,28 @@ Daemon::~Daemon() {
     if (fd >= 0) ::close(fd);
 }
 
-void Daemon::load_parameters() {
-  static std::array<std::uint8_t, params::kMaxRecord + 64> rec{};
-  const std::int32_t n = store_.load(rec);
-  if (n == 0) {
-    std::printf("beltforced: no parameter record at %s: defaults in use\n", store_.path().c_str());
-    return;
+// Takes a parameter set (from the node: boot, SDO writes, restore). The first one sets the cell
+// up; later ones are re-validated and swapped in without resetting the cell's state (the node
+// already refused not-live changes while the cell is correcting). An invalid set is refused.
+bool Daemon::apply_parameters(const params::ParamSet& p, bool first) {
+  params::ParamSet cand = p;
+  app::CellConfig& c = cand.cell;
+  if (opt_.cycle_us != 0) c.cycle_us = c.pid.tc_us = c.speed_gain.tc_us = opt_.cycle_us;
+  if (const Fault f = app::validate(c); f != Fault::None) {
+    std::fprintf(stderr, "beltforced: %s cell configuration invalid (fault %u %s)\n", first ? "the" : "refused a new",
+                 static_cast<unsigned>(f), fault_name(f));
+    if (!first) cell_.faults.raise(Fault::InvalidParameter);
+    return false;
   }
-  const params::LoadResult r =
-      n < 0 ? params::LoadResult{} : params::decode_record(std::span<const std::uint8_t>(rec.data(), static_cast<std::size_t>(n)), params_);
-  if (n < 0 || r.status != params::RecordStatus::Ok) {
-    params_ = params::default_param_set();
-    cell_.faults.raise(Fault::StoreCorrupt);
-    std::fprintf(stderr, "beltforced: warning: parameter record %s unusable (%s): defaults in use (fault %u %s)\n",
-                 store_.path().c_str(), n < 0 ? store_.error().c_str() : "framing/CRC/content check failed",
-                 static_cast<unsigned>(Fault::StoreCorrupt), fault_name(Fault::StoreCorrupt));
-    return;
-  }
-  std::printf("beltforced: parameters from %s: record seq %u, %u values applied, %u skipped\n", store_.path().c_str(),
-              r.seq, r.applied, r.skipped);
+  params_ = cand;
+  model_ = app::prepare(params_.cell);
+  gravity_ = sensing::prepare(params_.cell.gravity);
+  if (first) app::init(params_.cell, cell_);
+  stats_ = first ? LoopStats(params_.cell.cycle_us, params_.cell.step_budget_us) : stats_;
+  return true;
 }
 
 bool Daemon::start() {
-  load_parameters();
-  app::CellConfig& c = params_.cell;
-  if (opt_.cycle_us != 0) c.cycle_us = c.pid.tc_us = c.speed_gain.tc_us = opt_.cycle_us;
-  if (const Fault f = app::validate(c); f != Fault::None) {
-    std::fprintf(stderr, "beltforced: the cell configuration is invalid (fault %u %s), refusing to run\n",
-                 static_cast<unsigned>(f), fault_name(f));
-    return false;
-  }
-  model_ = app::prepare(c);
-  gravity_ = sensing::prepare(c.gravity);
-  app::init(c, cell_);
-  stats_ = LoopStats(c.cycle_us, c.step_budget_us);
-
   if (!can_.open(opt_.can_interface)) {
     std::fprintf(stderr, "beltforced: CAN: %s (bring it up: docs/linux-rt.md)\n", can_.error().c_str());
     return false;
@@ -91,7 +78,31 @@ bool Daemon::start() {
     std::fprintf(stderr, "beltforced: ATI driver configuration invalid\n");
     return false;
   }
-  ati_.emplace(can_, ati_cfg_, cell_.faults);
+  ati_.emplace(ati_cfg_, cell_.faults);
+  node_.emplace(can_, store_, glue_);
+  node_->boot(clock_.now_ns());
+  const params::LoadResult& lr = node_->last_load();
+  if (lr.status == params::RecordStatus::Empty) {
+    std::printf("beltforced: no parameter record at %s: defaults in use\n", store_.path().c_str());
+  } else if (node_->store_corrupt()) {
+    cell_.faults.raise(Fault::StoreCorrupt);
+    std::fprintf(stderr, "beltforced: warning: parameter record %s unusable (record status %u%s%s): defaults in use (fault %u)\n",
+                 store_.path().c_str(), static_cast<unsigned>(lr.status), store_.error().empty() ? "" : ", ",
+                 store_.error().c_str(), static_cast<unsigned>(Fault::StoreCorrupt));
+  } else {
+    std::printf("beltforced: parameters from %s: record seq %u, %u values applied, %u skipped\n", store_.path().c_str(),
+                lr.seq, lr.applied, lr.skipped);
+  }
+  if (!apply_parameters(node_->params(), true)) return false;
+  applied_generation_ = node_->generation();
+  {
+    const auto nf = node_->filters();
+    const std::array<hal::CanFilter, 3> filters{sensing::ati::base_filter(ati_cfg_.base_id), nf[0], nf[1]};
+    if (can_.set_filters(filters) != hal::IoResult::Ok) {
+      std::fprintf(stderr, "beltforced: CAN: setting the acceptance filters failed (errno %d)\n", can_.last_errno());
+      return false;
+    }
+  }
   rsi::LinkConfig lc;
   lc.robot = opt_.robot;
   lc.sen_type.set(opt_.sen_type);
@@ -135,9 +146,9 @@ bool Daemon::start() {
   const std::uint64_t now = clock_.now_ns();
   ati_->start(now);
   if (opt_.stats_interval_s) next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
-  std::printf("beltforced: serving RSI on %s:%u for robot %s, sensor on %s base 0x%02x, cycle %u us\n",
+  std::printf("beltforced: serving RSI on %s:%u for robot %s, sensor on %s base 0x%02x, CANopen node 0x%02x, cycle %u us\n",
               hal::format_ipv4(udp_.local().ipv4).c_str(), udp_.local().port, hal::format_ipv4(opt_.robot.ipv4).c_str(),
-              opt_.can_interface.c_str(), opt_.sensor_base_id, c.cycle_us);
+              opt_.can_interface.c_str(), opt_.sensor_base_id, node_->node_id(), params_.cell.cycle_us);
   std::fflush(stdout);
   return true;
 }
@@ -155,7 +166,7 @@ int Daemon::run() {
     for (int i = 0; i < n; ++i) {
       const int fd = evs[static_cast<std::size_t>(i)].data.fd;
       if (fd == udp_.fd()) on_rsi(now);
-      else if (fd == can_.fd()) ati_->poll(now);
+      else if (fd == can_.fd()) pump_can(now);
       else if (fd == timer_fd_) {
         std::uint64_t ticks = 0;
         while (::read(timer_fd_, &ticks, sizeof ticks) > 0) {
@@ -187,9 +198,30 @@ void Daemon::on_signals() {
   }
 }
 
+// The bus is shared: the parameter node takes what is addressed to it, the driver the rest (the
+// kernel filter already passed only the sensor's 16 IDs, NMT and this node's SDO requests).
+void Daemon::pump_can(std::uint64_t now) {
+  hal::CanFrame f;
+  for (int k = 0; k < 64 && can_.receive(f) == hal::IoResult::Ok; ++k)
+    if (!node_->handle_frame(f, now)) ati_->on_frame(f, now);
+  hal::CanFrame tx;
+  if (ati_->next_tx(now, tx) && can_.send(tx) != hal::IoResult::Ok) ati_->tx_refused();
+  const hal::CanStatus cs = can_.status();
+  if (cs.state == hal::CanBusState::BusOff && last_can_.state != hal::CanBusState::BusOff) cell_.faults.raise(Fault::CanBusOff);
+  if (cs.state == hal::CanBusState::ErrorPassive && last_can_.state != hal::CanBusState::ErrorPassive)
+    cell_.faults.raise(Fault::CanErrorPassive);
+  if (cs.rx_overflows != last_can_.rx_overflows) cell_.faults.raise(Fault::CanRxOverflow);
+  last_can_ = cs;
+}
+
 void Daemon::on_timer(std::uint64_t now) {
-  ati_->poll(now);
+  pump_can(now);
   while (ati_->pop(sample_)) have_sample_ = true;
+  node_->tick(now);
+  if (node_->generation() != applied_generation_) {  // SDO write, restore or node reset
+    applied_generation_ = node_->generation();
+    apply_parameters(node_->params(), false);
+  }
   const std::uint64_t cycle_ns = std::uint64_t{params_.cell.cycle_us} * 1000u;
   if (last_packet_ns_ != 0 && now > last_packet_ns_ + cycle_ns) {
     const auto missing = static_cast<std::uint32_t>((now - last_packet_ns_) / cycle_ns);
@@ -218,6 +250,7 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
         app::restart_session(cell_);
         stats_.new_session();
       }
+      correction_mm_ = q16{};
       if (opt_.approach_on_start && !stopping_) {
         const bool on = app::command(params_.cell, cell_, app::Command{app::CommandKind::Enable, q16::one()});
         const bool go = app::command(params_.cell, cell_, app::Command{app::CommandKind::Approach, q16{}});
@@ -228,7 +261,7 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
     last_packet_ns_ = t_wake;
     gap_cycles_reported_ = 0;
 
-    ati_->poll(t_wake);  // frames that arrived with the packet
+    pump_can(t_wake);  // frames that arrived with the packet
     while (ati_->pop(sample_)) have_sample_ = true;
     const rsi::RobPacket& p = link_->packet();
     app::CellInputs in;
@@ -246,6 +279,8 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
     }
     const app::CellOutputs out = app::step(params_.cell, model_, cell_, in);
     if (out.tare_requested) ati_->tare(false);
+    last_out_ = out;
+    correction_mm_ = correction_mm_ + out.step_belt_mm;
 
     rsi::SenReply reply;
     reply.rkorr = out.rkorr;
@@ -263,17 +298,46 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
 
 void Daemon::print_status() const {
   const rsi::LinkCounters& lc = link_->counters();
-  const auto& as = ati_->core().stats();
+  const auto& as = ati_->stats();
   const hal::CanStatus cs = can_.status();
   std::printf("%s", stats_.report().c_str());
   std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u\n",
               lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors);
   std::printf("ati: state=%u requests=%u samples=%u untrusted=%u dropped=%u startups=%u\n",
-              static_cast<unsigned>(ati_->core().state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
+              static_cast<unsigned>(ati_->state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
   std::printf("can: state=%u tec=%u rec=%u error_frames=%u bus_off=%u rx_overflows=%u\n", static_cast<unsigned>(cs.state),
               cs.tx_errors, cs.rx_errors, cs.error_frames, cs.bus_off_count, cs.rx_overflows);
+  std::printf("canopen: node 0x%02x nmt=%u refused_writes=%u store_failures=%u\n", node_->node_id(),
+              static_cast<unsigned>(node_->nmt_state()), node_->refused_writes(), node_->store_failures());
   std::printf("cell: latched fault %u %s\n", static_cast<unsigned>(cell_.faults.latched()), fault_name(cell_.faults.latched()));
   std::fflush(stdout);
+}
+
+}  // namespace bf::linuxrt
+
+namespace bf::linuxrt {
+
+bool CellGlue::command(const app::Command& cmd) {
+  bool tare = false;
+  const bool ok = app::command(d->params_.cell, d->cell_, cmd, &tare);
+  if (ok && tare) d->ati_->tare(false);  // Tare is accepted only in IDLE: out of contact
+  return ok;
+}
+
+params::CellStatus CellGlue::status() const {
+  params::CellStatus s;
+  s.state = d->cell_.sm.state;
+  s.correcting = app::correcting(d->cell_.sm);
+  s.latched = d->cell_.faults.latched();
+  s.force_n = d->last_out_.f_normal_n;
+  s.correction_mm = d->correction_mm_;
+  s.f_ref_now_n = d->cell_.f_ref_now_n;
+  const LoopTelemetry& t = d->stats_.telemetry();
+  s.loop_us = static_cast<std::uint16_t>(t.latency_last_us > 65535 ? 65535 : t.latency_last_us);
+  s.loop_max_us = static_cast<std::uint16_t>(t.latency_max_us > 65535 ? 65535 : t.latency_max_us);
+  s.overruns = t.late_replies;
+  s.faults = &d->cell_.faults;
+  return s;
 }
 
 }  // namespace bf::linuxrt

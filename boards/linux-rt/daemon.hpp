@@ -1,7 +1,9 @@
 // beltforced's event loop: one thread, one epoll set serving
-//   the SocketCAN port of the ATI board   -> the ATI driver (samples into its FIFO)
+//   the SocketCAN port (shared bus)       -> each frame to the CANopen parameter node (NMT, SDO:
+//                                            parameters, commands, store) or else the ATI driver
 //   the RSI UDP socket                    -> one cell step per robot packet, reply at once
-//   a timerfd at the sensor poll period   -> driver requests and timeouts, RSI gap check, watchdog
+//   a timerfd at the sensor poll period   -> driver requests and timeouts, node timers (heartbeat,
+//                                            telemetry TPDOs, EMCY), RSI gap check, watchdog
 //   a signalfd                            -> SIGTERM/SIGINT safe stop, SIGUSR1 statistics
 // Nothing on this path allocates after start-up (ports, driver, link and cell are fixed size).
 //
@@ -17,6 +19,7 @@
 #include "boards/linux-rt/loop_stats.hpp"
 #include "boards/linux-rt/options.hpp"
 #include "firmware/app/cell_loop.hpp"
+#include "firmware/params/param_node.hpp"
 #include "firmware/params/param_set.hpp"
 #include "firmware/rsi/rsi_link.hpp"
 #include "firmware/sensing/ati_driver.hpp"
@@ -28,6 +31,16 @@
 #include "hal/linux/udp_link.hpp"
 
 namespace bf::linuxrt {
+
+class Daemon;
+
+// The parameter node's view of the cell (params::CellLink): commands in, status out.
+struct CellGlue {
+  Daemon* d = nullptr;
+  bool command(const app::Command& cmd);
+  params::CellStatus status() const;
+};
+static_assert(params::CellLink<CellGlue>);
 
 class Daemon {
  public:
@@ -44,7 +57,9 @@ class Daemon {
   const LoopTelemetry& telemetry() const { return stats_.telemetry(); }
 
  private:
-  void load_parameters();
+  friend struct CellGlue;
+  bool apply_parameters(const params::ParamSet& p, bool first);
+  void pump_can(std::uint64_t now);
   void on_signals();
   void on_timer(std::uint64_t now);
   void on_rsi(std::uint64_t t_wake);
@@ -61,7 +76,13 @@ class Daemon {
   hal::FileParamStore store_;
   hal::LinuxWatchdog watchdog_;
   sensing::ati::AtiDriverConfig ati_cfg_{};
-  std::optional<sensing::ati::AtiDriver<hal::SocketCanPort>> ati_;
+  std::optional<sensing::ati::AtiDriverCore> ati_;
+  CellGlue glue_{this};
+  std::optional<params::ParamNode<hal::SocketCanPort, hal::FileParamStore, CellGlue>> node_;
+  std::uint32_t applied_generation_ = 0;
+  hal::CanStatus last_can_{};
+  app::CellOutputs last_out_{};
+  q16 correction_mm_{};  // along the force axis, this session
   std::optional<rsi::RsiLink<hal::UdpLink>> link_;
   LoopStats stats_;
 

@@ -185,3 +185,44 @@ TEST(BeltforcedOverVcan, ForeignSenderIsNeverAnswered) {
   CHECK(d.signal(SIGTERM));
   LONGS_EQUAL(0, d.wait());  // silent robot: exits after two cycles without a reply
 }
+
+TEST(BeltforcedOverVcan, CanopenNodeSharesTheBusWithTheSensor) {
+  SensorThread sensor(ifname);
+  hal::SocketCanPort master;  // a CANopen master / PLC on the same bus
+  CHECK(master.open(ifname));
+  const hal::CanFilter node_frames[] = {{0x700, 0x780}, {0x580, 0x780}};  // heartbeat/boot-up, SDO responses
+  master.set_filters(node_frames);
+  const std::uint16_t port = free_udp_port();
+  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
+           "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", "/tmp/bf_none.bin"});
+  std::string line, log;
+  CHECK_TEXT(d.wait_for("CANopen node 0x10", 5000, line, log), log.c_str());
+  auto wait_frame = [&](std::uint32_t id, hal::CanFrame& out) {
+    for (int i = 0; i < 3000; ++i) {
+      while (master.receive(out) == hal::IoResult::Ok)
+        if (out.id == id) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return false;
+  };
+  hal::CanFrame f;
+  CHECK_TEXT(wait_frame(0x710, f), "no boot-up/heartbeat from node 0x10");  // boot-up 0x00 or heartbeat
+  // SDO expedited upload of 0x1017:00 (producer heartbeat time, u16, default 1000 ms)
+  hal::CanFrame req;
+  req.id = 0x610;
+  req.dlc = 8;
+  req.data = {0x40, 0x17, 0x10, 0x00, 0, 0, 0, 0};
+  CHECK(master.send(req) == hal::IoResult::Ok);
+  CHECK_TEXT(wait_frame(0x590, f), "no SDO response");
+  UNSIGNED_LONGS_EQUAL(8, f.dlc);
+  UNSIGNED_LONGS_EQUAL(0x4B, f.data[0]);  // expedited, 2 bytes
+  UNSIGNED_LONGS_EQUAL(0x17, f.data[1]);
+  UNSIGNED_LONGS_EQUAL(0x10, f.data[2]);
+  UNSIGNED_LONGS_EQUAL(1000, f.data[4] | (f.data[5] << 8));
+  CHECK(d.signal(SIGUSR1));
+  CHECK_TEXT(d.wait_for("ati: state=", 3000, line, log), log.c_str());
+  // the sensor kept running alongside (state 2 = Running) unless the VM starved it
+  std::printf("\n  daemon with CANopen traffic: %s\n", line.c_str());
+  CHECK(d.signal(SIGTERM));
+  LONGS_EQUAL(0, d.wait());
+}
