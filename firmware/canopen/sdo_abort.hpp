@@ -57,9 +57,9 @@ constexpr std::string_view abort_text(Abort a) {
     case Abort::ValueTooHigh: return "value of parameter written too high";
     case Abort::ValueTooLow: return "value of parameter written too low";
     case Abort::General: return "general error";
-    case Abort::CannotStore: return "data cannot be transferred or stored to the application (locked: unlock or enter pre-operational)";
+    case Abort::CannotStore: return "data cannot be transferred or stored to the application";
     case Abort::LocalControl: return "data cannot be transferred or stored because of local control";
-    case Abort::DeviceState: return "data cannot be transferred or stored in the present device state (not live while in FORCE)";
+    case Abort::DeviceState: return "data cannot be transferred or stored because of the present device state";
   }
   return "unknown abort code";
 }

@@ -1,0 +1,54 @@
+// SDO client (CiA 301 §7.2.4.3) for the host tool: expedited and segmented upload/download with
+// the toggle bit, client-side timeout (sends abort 0x05040000), aborts raised as SdoError
+// carrying the code and its meaning (canopen::abort_text). Plus NMT commands.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "firmware/canopen/sdo_abort.hpp"
+#include "host-tools/lib/params/can_link.hpp"
+
+namespace bf::params::host {
+
+class SdoError : public std::runtime_error {
+ public:
+  SdoError(canopen::Abort code, std::uint16_t index, std::uint8_t sub, const std::string& what)
+      : std::runtime_error(what), code_(code), index_(index), sub_(sub) {}
+  canopen::Abort code() const { return code_; }
+  std::uint16_t index() const { return index_; }
+  std::uint8_t sub() const { return sub_; }
+
+ private:
+  canopen::Abort code_;
+  std::uint16_t index_;
+  std::uint8_t sub_;
+};
+
+class SdoClient {
+ public:
+  SdoClient(CanLink& link, std::uint8_t node, int timeout_ms = 1000) : link_(link), node_(node), timeout_ms_(timeout_ms) {}
+
+  std::vector<std::uint8_t> upload(std::uint16_t index, std::uint8_t sub);
+  void download(std::uint16_t index, std::uint8_t sub, const std::vector<std::uint8_t>& data);
+
+  // NMT command (0x01 start, 0x02 stop, 0x80 pre-operational, 0x81 reset node, 0x82 reset comm.).
+  void nmt(std::uint8_t command);
+
+  std::uint8_t node() const { return node_; }
+
+ private:
+  hal::CanFrame request(std::uint16_t index, std::uint8_t sub, const hal::CanFrame& f);
+  [[noreturn]] void fail(canopen::Abort code, std::uint16_t index, std::uint8_t sub, const std::string& context);
+
+  CanLink& link_;
+  std::uint8_t node_;
+  int timeout_ms_;
+};
+
+// "0x06090031 value of parameter written too high" — how the tool prints an abort.
+std::string describe(canopen::Abort code);
+
+}  // namespace bf::params::host
