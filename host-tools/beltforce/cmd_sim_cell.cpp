@@ -12,7 +12,7 @@ namespace {
 
 const char* kUsage =
     "usage: beltforce sim cell [--scenario FILE] [--out DIR] [--controllers LIST] [--speed-gain on|off|both]\n"
-    "                          [--seed N] [--quiet]\n"
+    "                          [--seed N] [--model firmware|direct] [--quiet]\n"
     "Runs the firmware's cell loop (state machine, supervisor, dual fuzzy PID, speed gain loop,\n"
     "gravity compensation) in lockstep with a robot, sensor and grinding-process model: approach,\n"
     "first contact, a grinding pass along a blade profile, retract. Every controller of the scenario\n"
@@ -20,7 +20,9 @@ const char* kUsage =
     "  --scenario FILE   scenario file (default: host-tools/scenarios/default.scn of the source tree)\n"
     "  --out DIR         where traces, plots and summary.md go (default: out/cell)\n"
     "  --controllers L   comma list of dual, fc1, traditional, pid_a, pid_b (overrides the scenario)\n"
-    "  --speed-gain X    on, off or both (overrides the scenario)\n";
+    "  --speed-gain X    on, off or both (overrides the scenario)\n"
+    "  --model M         firmware (default): app::Cell, ATI driver on virtual CAN vs the NETCANOEM\n"
+    "                    emulator, RSI link vs the KUKA emulator; direct: the cell loop called directly\n";
 
 void progress(std::size_t done, std::size_t total, const std::string& what) {
   const int width = 30;
@@ -32,7 +34,7 @@ void progress(std::size_t done, std::size_t total, const std::string& what) {
 
 int run_sim_cell(const bf::cli::Args& args) {
   std::string scenario_path = std::string(BF_SOURCE_DIR) + "/host-tools/scenarios/default.scn";
-  std::string out = "out/cell", controllers, speed_gain, seed;
+  std::string out = "out/cell", controllers, speed_gain, seed, model;
   bool quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -48,6 +50,7 @@ int run_sim_cell(const bf::cli::Args& args) {
     else if (a == "--controllers") controllers = next();
     else if (a == "--speed-gain") speed_gain = next();
     else if (a == "--seed") seed = next();
+    else if (a == "--model") model = next();
     else if (a == "--quiet") quiet = true;
     else {
       std::fprintf(stderr, "beltforce sim cell: unknown argument '%s'\n%s", a.c_str(), kUsage);
@@ -61,6 +64,7 @@ int run_sim_cell(const bf::cli::Args& args) {
     if (!controllers.empty()) overrides += "controllers = " + controllers + "\n";
     if (!speed_gain.empty()) overrides += "speed_gain = " + speed_gain + "\n";
     if (!seed.empty()) overrides += "seed = " + seed + "\n";
+    if (!model.empty()) overrides += "model = " + model + "\n";
     sc = bf::cellsim::load_scenario(scenario_path);
     if (!overrides.empty()) {
       // Command-line overrides go through the same parser, so they are checked the same way.
@@ -68,6 +72,7 @@ int run_sim_cell(const bf::cli::Args& args) {
       if (!controllers.empty()) sc.controllers = o.controllers;
       if (!speed_gain.empty()) sc.speed_gain = o.speed_gain;
       if (!seed.empty()) sc.seed = o.seed;
+      if (!model.empty()) sc.model = o.model;
     }
     profile = bf::cellsim::BladeProfile::load(sc.profile_path);
   } catch (const bf::cellsim::ScenarioError& e) {

@@ -48,7 +48,7 @@ struct RunMetrics {
   int fault_count = 0;
   std::string first_fault = "none";
   bool completed = false;             // the pass ran to its end and the cell retracted
-  double sim_s = 0, wall_s = 0;
+  double sim_s = 0, wall_s = 0, cpu_s = 0;  // cpu: this process's CPU time (robust to a loaded machine)
   double max_step_us = 0;             // slowest firmware step (host)
 };
 

@@ -92,9 +92,13 @@ ProcessModel::ProcessModel(const Scenario& sc, const BladeProfile& profile)
   k_preston_ = sc.removal_at_ref_mm * kRefFeedMmS / (kRefForceN * kRefBeltMS);
 }
 
+double ProcessModel::contact_stiffness_n_mm(double s_mm) const {
+  return sc_.stiffness_n_mm * profile_.at(s_mm).stiffness_scale;
+}
+
 double ProcessModel::contact_force_n(double normal_pos_mm, double s_mm) const {
   const double pen = normal_pos_mm + surface_offset_mm(s_mm);
-  return pen > 0 ? sc_.stiffness_n_mm * profile_.at(s_mm).stiffness_scale * pen : 0.0;
+  return pen > 0 ? contact_stiffness_n_mm(s_mm) * pen : 0.0;
 }
 
 void ProcessModel::add_removal_sample(double s_mm, double force_n, double dt_s) {

@@ -169,16 +169,18 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
   md << "| removal depth mean (expected 0.0362 mm) | 0.0372 mm | 0.0446 mm | " << rem(dual, true) << " | " << rem(trad, true)
      << " |\n";
   md << "| removal depth error | 3 % | 21 % | " << rem(dual, false) << " | " << rem(trad, false) << " |\n";
-  const auto [rest_mean, rest_var] = rest_residual(sc, 50000, 30.0);
+  const auto [rest_mean, rest_var] = rest_residual(sc, 20000, 30.0);
   std::snprintf(line, sizeof line,
                 "\nSensor model check (the paper's Fig. 2): the firmware's compensated normal force out of contact over "
-                "50000 random poses (+-30 deg) has mean %.4f N and variance %.4f N^2 (paper: -0.1896 N, 0.1918).\n",
+                "20000 random poses (+-30 deg) has mean %.4f N and variance %.4f N^2 (paper: -0.1896 N, 0.1918).\n",
                 rest_mean, rest_var);
   md << line;
-  md << "\nSimulated time and speed:\n\n| run | simulated s | wall s | faster than real time | slowest firmware step us |\n|---|---|---|---|---|\n";
+  md << "\nSimulated time and speed (lockstep; 'late RSI' above is the robot emulator's count of replies that missed "
+        "their cycle in virtual time):\n\n| run | simulated s | wall s | CPU s | faster than real time (wall) | (CPU) |\n|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
-    std::snprintf(line, sizeof line, "| %s | %.2f | %.3f | %.0fx | %.1f |\n", r.controller.label.c_str(), r.metrics.sim_s,
-                  r.metrics.wall_s, r.metrics.wall_s > 0 ? r.metrics.sim_s / r.metrics.wall_s : 0.0, r.metrics.max_step_us);
+    const auto& m = r.metrics;
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.3f | %.3f | %.0fx | %.0fx |\n", r.controller.label.c_str(), m.sim_s,
+                  m.wall_s, m.cpu_s, m.wall_s > 0 ? m.sim_s / m.wall_s : 0.0, m.cpu_s > 0 ? m.sim_s / m.cpu_s : 0.0);
     md << line;
   }
   md << "\nPlots:";

@@ -81,6 +81,10 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
     if (v != "on" && v != "off" && v != "both") throw std::invalid_argument("speed_gain is on, off or both");
     s.speed_gain = v;
   }};
+  fields["model"] = {[&](const std::string& v) {
+    if (v != "firmware" && v != "direct") throw std::invalid_argument("model is firmware or direct");
+    s.model = v;
+  }};
   fields["controllers"] = {[&](const std::string& v) {
     s.controllers.clear();
     std::stringstream ss(v);
