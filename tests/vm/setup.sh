@@ -16,6 +16,7 @@ for t in qemu-system-x86_64 busybox cpio xz objcopy dpkg-deb apt-get file gzip; 
   command -v $t >/dev/null || { echo "vm setup: '$t' missing (run scripts/setup.sh)" >&2; exit 1; }
 done
 mkdir -p "$CACHE"
+exec 9>"$CACHE/.setup.lock"; flock 9   # concurrent runs (several engineers, CI jobs) share the cache
 resolve() { apt-cache depends "linux-image-$FLAVOUR" 2>/dev/null | awk '/Depends: linux-image-[0-9]/{print $2; exit}'; }
 PKG=$(resolve)
 if [ -z "$PKG" ]; then   # stale or missing package lists: refresh once (old ABIs leave the archive)
@@ -36,12 +37,12 @@ if [ ! -s "$K/vmlinux" ]; then
     "$M/modules.builtin" "$M/kernel/net/can/*" "$M/kernel/drivers/net/can/*" "$M/kernel/net/9p/*" \
     "$M/kernel/fs/9p/*" "$M/kernel/fs/netfs/*" "$M/kernel/fs/fscache/*" "$M/kernel/drivers/virtio/*"
   rm -rf "$K/deb"
-  "$HERE/extract-vmlinux.sh" "$K/boot/vmlinuz-$KVER" "$K/vmlinux.tmp"
-  mv "$K/vmlinux.tmp" "$K/vmlinux"
+  "$HERE/extract-vmlinux.sh" "$K/boot/vmlinuz-$KVER" "$K/vmlinux.tmp.$$"
+  mv "$K/vmlinux.tmp.$$" "$K/vmlinux"
 fi
 if [ ! -s "$K/initrd.cpio.gz" ] || [ "$HERE/init.sh" -nt "$K/initrd.cpio.gz" ] || [ "$HERE/mkinitramfs.sh" -nt "$K/initrd.cpio.gz" ]; then
-  "$HERE/mkinitramfs.sh" "$K/lib/modules/$KVER" "$K/initrd.cpio.gz.tmp"
-  mv "$K/initrd.cpio.gz.tmp" "$K/initrd.cpio.gz"
+  "$HERE/mkinitramfs.sh" "$K/lib/modules/$KVER" "$K/initrd.cpio.gz.tmp.$$"
+  mv "$K/initrd.cpio.gz.tmp.$$" "$K/initrd.cpio.gz"   # atomic: a running VM keeps its open file
 fi
 echo "$KVER" > "$K/release"
 ln -sfn "kernel-$KVER" "$CACHE/current-$FLAVOUR"
