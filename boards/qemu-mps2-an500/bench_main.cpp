@@ -5,18 +5,26 @@
 //
 // Groups (bench_group() closes one):
 //   0  empty bracket (marker overhead, subtracted from every other group)
-//   1  full step: gravity compensation + belt-frame transform + speed-gain limit + FC1/FC2/PID
-//   2  control::update alone (FC1 + FC2 + PID + output clamp)
-//   3  gravity compensation + belt-frame transform alone (sensing::compensate)
-//   4  sensing::sensor_rotation alone (the per-cycle KUKA rotation: 3 sincos + products)
-//   5  sensing::gravity_load alone
-//   6  control::correction_limit alone (speed gain loop)
+//   1  full control step: sensing::compensate + app::step in FORCE (supervisor, state machine,
+//      speed-gain limit, FC1/FC2/PID, selection matrix, rotation into the correction frame,
+//      POSCORR limits): what one RSI cycle computes between parsing and formatting
+//   2  the force-loop core: sensing::compensate + control::correction_limit + control::update
+//   3  control::update alone (FC1 + FC2 + PID + output clamp)
+//   4  gravity compensation + belt-frame transform alone (sensing::compensate)
+//   5  sensing::sensor_rotation alone (the per-cycle KUKA rotation: 3 sincos + products)
+//   6  sensing::gravity_load alone
+//   7  control::correction_limit alone (speed gain loop)
+//   8  app::step alone (FORCE)
+// Exit status 3 when the cell left FORCE during groups 1 or 8 (the counts would then be of
+// another state's path).
 // Gravity compensation and the belt-frame transform are sensing::compensate (eqs. 1-3, one KUKA
 // rotation per cycle from the reported flange pose). The input sequence walks through the FC2 switch-on region,
 // saturation and sign changes so the counts cover the expensive paths, not one easy one.
 #include <cstdint>
 
 #include "boards/cortex-m/semihost.hpp"
+#include "firmware/app/cell_config.hpp"
+#include "firmware/app/cell_loop.hpp"
 #include "firmware/control/defaults.hpp"
 #include "firmware/control/fuzzy_pid.hpp"
 #include "firmware/control/speed_gain.hpp"
@@ -53,6 +61,46 @@ struct Step {
   sensing::GravityModel grav = sensing::prepare(tool_gravity());
   q16 f_ref = 20_q16;
 };
+
+struct CellBench {
+  app::CellConfig cfg = app::default_cell_config();
+  app::CellModel model{};
+  app::CellLoopState st{};
+  app::CellInputs in{};
+  int left_force = 0;
+  // Contact as a spring (15 N/mm, docs/controller.md's wheel): the cell's own corrections move
+  // the blade, so the loop stays closed and inside FORCE's envelope like on the machine.
+  q16 depth_mm = 0.2_q16;
+  q16 contact_force(q16 disturbance) const { return depth_mm * 15 + disturbance; }
+  void moved(const app::CellOutputs& o) { depth_mm = depth_mm - o.rkorr.z; }  // -Z_T presses in
+
+  app::CellOutputs run(const app::Command& cmd = {}) {
+    in.command = cmd;
+    const app::CellOutputs o = app::step(cfg, model, st, in);
+    in.command = {};
+    return o;
+  }
+  // IDLE -> enable -> APPROACH -> contact -> FORCE, as the cell tests do it.
+  void enter_force(const sensing::GravityConfig& g) {
+    cfg.gravity = g;
+    cfg.gravity.belt_abc_deg = {};  // R1 = identity: rkorr.z is the motion along Z_T
+    model = app::prepare(cfg);
+    app::init(cfg, st);
+    in.force.health = {true, 1000, 0, false};
+    in.force.belt[2] = 0_q16;
+    run({app::CommandKind::Enable, 1_q16});
+    run({app::CommandKind::Approach, {}});
+    in.force.belt[2] = contact_force(q16::zero());
+    moved(run());
+  }
+};
+
+// Disturbance on the contact force for the cell groups (N): blade profile bumps and a step.
+q16 cell_profile(int k) {
+  if (k < 100) return q16::from_int((k % 9) - 4);
+  if (k < 200) return 8_q16;
+  return q16::from_int((k % 5) - 2);
+}
 
 // Gravity compensation + belt-frame transform (eqs. 1-3): contact force along the belt normal, N.
 q16 belt_normal_force(const Step& s, const Wrench6& raw, const Pose6& flange) {
@@ -97,6 +145,29 @@ int main() {
   for (int k = 0; k < kN; ++k) {
     bench_begin();
     bench_end();
+  }
+  bench_group();
+
+  static CellBench cell;
+  cell.enter_force(tool_gravity());
+  for (int k = 0; k < kN; ++k) {
+    Wrench6 raw{};
+    // raw = contact (belt frame -> sensor frame is the model's job; feed a plausible raw wrench)
+    raw[2] = cell_profile(k % 300) + noise(40000);
+    raw[0] = noise(20000);
+    raw[1] = noise(20000);
+    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    opaque(raw);
+    opaque(flange);
+    bench_begin();
+    cell.in.force.belt = sensing::compensate(s.grav, raw, flange);
+    cell.in.force.belt[2] = cell.contact_force(cell_profile(k % 300));  // the spring stands in for the contact
+    cell.in.robot_pose = flange;
+    const app::CellOutputs o = cell.run();
+    bench_end();
+    cell.moved(o);
+    if (o.state != app::CellState::Force) ++cell.left_force;
+    sink ^= o.rkorr.z.raw();
   }
   bench_group();
 
@@ -177,6 +248,26 @@ int main() {
   }
   bench_group();
 
+  cell.enter_force(tool_gravity());
+  for (int k = 0; k < kN; ++k) {
+    cell.in.force.belt[2] = cell.contact_force(cell_profile(k % 300) + noise(40000));
+    cell.in.robot_pose = Pose6{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16, 170_q16};
+    opaque(cell.in);
+    bench_begin();
+    const app::CellOutputs o = cell.run();
+    bench_end();
+    cell.moved(o);
+    if (o.state != app::CellState::Force) ++cell.left_force;
+    sink ^= o.rkorr.z.raw();
+  }
+  bench_group();
+
+  if (cell.left_force != 0) {
+    semihost::puts("bench: the cell left FORCE in ");
+    semihost::put_dec(static_cast<std::uint64_t>(cell.left_force));
+    semihost::puts(" cycles: counts are not of the FORCE path\n");
+    return 3;
+  }
   semihost::puts("bench: control step output checksum ");
   semihost::put_hex(static_cast<std::uint32_t>(sink));
   semihost::puts("\n");

@@ -3,7 +3,8 @@
 # benchcount TCG plugin under qemu-system-arm -M mps2-an500 (-icount shift=0: deterministic).
 #   run-bench.sh BENCH_ELF BENCHCOUNT_SO [BUDGET]
 # Prints one line per group, net of the empty bracket (group 0), and fails when the worst-case
-# full control step (group 1) exceeds BUDGET instructions.
+# full control step (group 1: gravity compensation + the cell's whole step in FORCE) exceeds
+# BUDGET instructions.
 set -euo pipefail
 ELF=$1; PLUGIN=$2; BUDGET=${3:-2000}
 QEMU=${BF_QEMU_ARM:-qemu-system-arm}
@@ -23,8 +24,8 @@ awk -v budget="$BUDGET" '
     g = $3 + 0; sub(":", "", g); n[g] = v["n"]; mn[g] = v["min"]; mx[g] = v["max"]; me[g] = v["mean"]; ng = g + 1
   }
   END {
-    split("empty bracket|full control step (grav+frame+limit+FC1+FC2+PID)|control::update (FC1+FC2+PID+clamp)|sensing::compensate (gravity + belt frame)|  of which sensing::sensor_rotation|  of which sensing::gravity_load|control::correction_limit (speed gain)", name, "|")
-    if (ng < 7) { print "run-bench: expected 7 groups, got " ng; exit 2 }
+    split("empty bracket|full step: compensate + app::step (FORCE)|core: compensate+correction_limit+update|control::update (FC1+FC2+PID+clamp)|sensing::compensate (gravity + belt frame)|  of which sensing::sensor_rotation|  of which sensing::gravity_load|control::correction_limit (speed gain)|app::step alone (FORCE)", name, "|")
+    if (ng < 9) { print "run-bench: expected 9 groups, got " ng; exit 2 }
     base = me[0]
     printf "Cortex-M7 instructions per call (mps2-an500, benchcount plugin), net of the empty bracket (%.1f):\n", base
     printf "  %-52s %6s %8s %8s %8s\n", "group", "n", "min", "mean", "max"
