@@ -376,3 +376,72 @@ TEST(CellLoop, FirstForceCycleKeepsTheApproachSpeed) {
   CHECK(o.pid.i_term >= i0 - q16::from_raw(4));
   CHECK(o.rkorr.z < q16::zero());
 }
+
+// Every sensor fault and the force limit, injected in each active state: all retract.
+TEST(CellLoop, EverySensorFaultAndForceLimitRetractInEveryActiveState) {
+  enum Inject { Timeout, Critical, Saturated, AboveLimit };
+  const struct {
+    Inject what;
+    Fault expect;
+  } cases[] = {{Timeout, Fault::SensorTimeout},
+               {Critical, Fault::SensorCriticalStatus},
+               {Saturated, Fault::GageSaturated},
+               {AboveLimit, Fault::ForceAboveLimit}};
+  for (const auto& k : cases)
+    for (int which = 0; which < 3; ++which) {  // APPROACH, FORCE, RETRACT
+      init(cfg, st);
+      restart_session(st);
+      in = CellInputs{};
+      in.force = pressing(0_q16);
+      if (which == 0) {
+        run({CommandKind::Enable, 1_q16});
+        run({CommandKind::Approach, {}});
+      } else {
+        enter_force();
+        if (which == 2) run({CommandKind::Retract, {}});
+      }
+      const CellState before = st.sm.state;
+      switch (k.what) {
+        case Timeout: in.force.health.age_us = cfg.sensor_timeout_us + 1; break;
+        case Critical: in.force.health.status = 1u << 6; break;  // bad calibration checksum
+        case Saturated: in.force.health.saturated = true; break;
+        case AboveLimit: in.force = pressing(cfg.force_limit_n + 0.5_q16); break;
+      }
+      const CellOutputs o = run();
+      CHECK_TEXT(o.state == CellState::Fault, to_string(before));
+      CHECK_TEXT(st.faults.latched() == k.expect, to_string(before));
+      CHECK_TEXT(st.sm.fault_retracting, to_string(before));
+      CHECK_TEXT(o.rkorr.z > q16::zero(), to_string(before));  // away from the belt at once
+      CHECK(!o.stop);
+    }
+}
+
+TEST(CellLoop, CorrectionEnvelopeDuringApproachRetracts) {
+  run({CommandKind::Enable, 1_q16});
+  run({CommandKind::Approach, {}});
+  in.force = pressing(0_q16);  // the belt is further away than the envelope allows
+  CellOutputs o{};
+  int cycles = 0;
+  while (o.state != CellState::Fault && cycles < 1000) {
+    o = run();
+    ++cycles;
+  }
+  CHECK(st.faults.latched() == Fault::CorrectionLimit);
+  CHECK(st.sm.fault_retracting);
+  // 5 mm at 0.02 mm per cycle: 250 pressing cycles, then the clipped one, then the fault.
+  CHECK(cycles >= 250 && cycles <= 253);
+}
+
+TEST(CellLoop, ResetIsRefusedOutsideFaultAndClearsEverything) {
+  CHECK(!run({CommandKind::Reset, {}}).command_accepted);  // IDLE: nothing to reset
+  enter_force();
+  CHECK(!run({CommandKind::Reset, {}}).command_accepted);
+  st.faults.raise(Fault::RsiLate);  // Hold
+  run();
+  CHECK(st.sm.state == CellState::Fault);
+  CHECK(run({CommandKind::Reset, {}}).command_accepted);
+  CHECK(st.faults.latched() == Fault::None);
+  CHECK(st.sm.enabled);  // enable survives a reset; approach again directly
+  in.force = pressing(0_q16);
+  CHECK(run({CommandKind::Approach, {}}).state == CellState::Approach);
+}
