@@ -31,13 +31,13 @@ consteval std::array<std::int32_t, 91> make_sin_table() {
 
 constexpr std::array<std::int32_t, 91> kSinTable = make_sin_table();
 
-// One degree of Q15.16 angle: 2^16 raw; a full turn: 360 * 2^16 raw.
-constexpr std::int64_t kTurnRaw = std::int64_t{360} << 16;
+// One degree of Q15.16 angle: 2^16 raw; a full turn: 360 * 2^16 raw (fits int32).
+constexpr std::int32_t kTurnRaw32 = 360 << 16;
 
 // Radians per raw unit of the fractional degree, scaled by 2^46: d_rad (Q1.30) = frac * k >> 32.
 // pi/180 * 2^(30-16) * 2^32 = pi/180 * 2^46.
-constexpr std::int64_t kFracToRadQ46 =
-    static_cast<std::int64_t>(kPi / 180.0L * 70368744177664.0L + 0.5L);
+constexpr std::uint64_t kFracToRadQ46 =
+    static_cast<std::uint64_t>(kPi / 180.0L * 70368744177664.0L + 0.5L);
 
 constexpr std::int64_t one30 = std::int64_t{1} << 30;
 
@@ -64,14 +64,15 @@ constexpr std::int32_t clamp_unit(std::int64_t v) {
 }  // namespace
 
 SinCos sincos_deg(q16 deg) {
-  // Exact wrap to [0, 360) deg.
-  std::int64_t r = std::int64_t{deg.raw()} % kTurnRaw;
-  if (r < 0) r += kTurnRaw;
+  // Exact wrap to [0, 360) deg; 32-bit arithmetic where the values allow it (a 64-bit division is
+  // a library call on the Cortex-M7, a 32-bit one a single instruction).
+  std::int32_t r = deg.raw() % kTurnRaw32;
+  if (r < 0) r += kTurnRaw32;
   // Fold (180, 360) onto (0, 180) so that sin(-a) = -sin(a) and cos(-a) = cos(a) bit-exactly.
-  const bool negate_sin = r > kTurnRaw / 2;
-  if (negate_sin) r = kTurnRaw - r;
-  const auto k = static_cast<std::int32_t>(r >> 16);
-  const std::int64_t frac = r & 0xFFFF;
+  const bool negate_sin = r > kTurnRaw32 / 2;
+  if (negate_sin) r = kTurnRaw32 - r;
+  const std::int32_t k = r >> 16;
+  const auto frac = static_cast<std::uint32_t>(r & 0xFFFF);
 
   std::int64_t sk = 0, ck = 0;
   table_sincos(k, sk, ck);
@@ -80,13 +81,14 @@ SinCos sincos_deg(q16 deg) {
     return {q30::from_raw(static_cast<std::int32_t>(sk)), q30::from_raw(static_cast<std::int32_t>(ck))};
   }
 
-  // d in radians, Q1.30 (< 1.9e7 raw), then its powers; every product fits in int64.
-  const std::int64_t d = detail::shr_round(frac * kFracToRadQ46, 32);
-  const std::int64_t d2 = detail::shr_round(d * d, 30);
-  const std::int64_t d3 = detail::shr_round(d2 * d, 30);
-  const std::int64_t d4 = detail::shr_round(d2 * d2, 30);
-  const std::int64_t sin_d = d - detail::div_round(d3, 6);
-  const std::int64_t cos_d = one30 - detail::shr_round(d2, 1) + detail::div_round(d4, 24);
+  // d in radians, Q1.30 (< 1.9e7 raw), and its powers: all non-negative, so rounding is + half.
+  const std::uint64_t d = (frac * kFracToRadQ46 + (std::uint64_t{1} << 31)) >> 32;
+  const std::uint64_t d2 = (d * d + (std::uint64_t{1} << 29)) >> 30;
+  const auto d3 = static_cast<std::uint32_t>((d2 * d + (std::uint64_t{1} << 29)) >> 30);
+  const auto d4 = static_cast<std::uint32_t>((d2 * d2 + (std::uint64_t{1} << 29)) >> 30);
+  const auto sin_d = static_cast<std::int64_t>(d) - static_cast<std::int64_t>((d3 + 3u) / 6u);
+  const std::int64_t cos_d =
+      one30 - static_cast<std::int64_t>((d2 + 1u) >> 1) + static_cast<std::int64_t>((d4 + 12u) / 24u);
 
   std::int64_t s = detail::shr_round(sk * cos_d + ck * sin_d, 30);
   if (negate_sin) s = -s;
