@@ -165,7 +165,9 @@ constexpr Fixed<F> max_of(Fixed<F> a, Fixed<F> b) { return a < b ? b : a; }
 
 // Multiply-accumulate in 64 bits with one rounding at the end: sum_i a_i*b_i, a in Q.F, b in Q.G,
 // result in Q.F. For dot products (matrix rows, filters) where per-term rounding would add error.
-// The caller keeps the number of terms small enough for int64 (|sum| < 2^63): 2^31 * 2^31 * 4 terms max.
+// The caller keeps the sum inside int64 (|sum| < 2^63): each product is at most 2^62 in magnitude,
+// so two full-scale Q.F x Q.F terms can already overflow; with |b| <= 1 in Q1.30 (rotation rows) a
+// product is at most 2^61 and three full-scale terms are safe.
 template <int F, int G = F>
 class Accumulator {
  public:

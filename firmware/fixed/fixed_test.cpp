@@ -259,6 +259,13 @@ TEST(Fixed, AccumulatorRoundsOnceAndSaturates) {
   small.add(q16::from_int(-30000), q16::from_int(30000));
   LONGS_EQUAL(kMin, small.result().raw());
   LONGS_EQUAL(0, Accumulator<16>{}.result().raw());
+  // Three full-scale Q16 x (+-1 in Q1.30) terms: the documented safe case, no int64 overflow.
+  Accumulator<16, 30> rows;
+  for (int k = 0; k < 3; ++k) rows.add(q16::min(), -q30::one());
+  LONGS_EQUAL(kMax, rows.result().raw());
+  Accumulator<16, 30> rows_neg;
+  for (int k = 0; k < 3; ++k) rows_neg.add(q16::min(), q30::one());
+  LONGS_EQUAL(kMin, rows_neg.result().raw());
 }
 
 // Random operands: in-range results within 0.5 LSB of the exact value; out-of-range results saturate.
