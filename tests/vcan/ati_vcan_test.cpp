@@ -58,6 +58,7 @@ TEST(AtiOverVcan, StartsUpAndDeliversTheEmulatedWrench) {
   ecfg.model_bus_timing = false;  // vcan has no bit timing; the real bus is modelled in host tests
   ati::AtiDriverConfig dcfg;
   dcfg.response_timeout_ns = 20'000'000;  // emulated VM scheduling: be generous, not wrong
+  dcfg.stuck_samples = 0;  // a noiseless emulator under constant load is legitimately "frozen" (SensorStuck)
   VcanRig rig(ifname, ecfg, dcfg);
   rig.drv.start(rig.clock.now_ns());
   rig.run_for_ms(500);
