@@ -11,3 +11,13 @@ if(BF_BENCHMARKS)
   target_link_libraries(rsi_codec_bench PRIVATE bf_host benchmark::benchmark)
   bf_host_flags(rsi_codec_bench)
 endif()
+
+# Deterministic smoke test of the CLI: the robot emulator against the firmware's RsiLink in
+# lockstep, correcting until the POSCORR envelope; must PASS (exit 0).
+add_test(NAME rsi_sim_robot_lockstep COMMAND beltforce sim robot --lockstep --cycles 2000 --korr-z 0.01 --old-rsi)
+set_tests_properties(rsi_sim_robot_lockstep PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION "PASS")
+if(BF_BENCHMARKS)
+  # Once briefly so CI sees it run (prints figures; nothing asserts on timing).
+  add_test(NAME rsi_codec_bench COMMAND rsi_codec_bench --benchmark_min_time=0.05)
+  set_tests_properties(rsi_codec_bench PROPERTIES LABELS "bench")
+endif()
