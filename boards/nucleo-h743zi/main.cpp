@@ -77,6 +77,7 @@ int main() {
   const net::NetConfig ncfg = net_config();
   (void)g_eth.init(ncfg.mac);  // no link yet is fine: poll_link() below keeps trying
   static net::UdpPort<EthMac> udp(g_eth, ncfg);
+  (void)udp.resolve(kRobotIp);  // announce us to the robot and learn its MAC before its first packet
 
   app::CellConfig cfg = app::default_cell_config();
   cfg.rsi.robot.ipv4 = kRobotIp;

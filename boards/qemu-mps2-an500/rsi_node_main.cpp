@@ -79,6 +79,9 @@ int main() {
   rsi::LinkConfig lcfg;
   lcfg.robot = hal::Endpoint{kHostIp, 0};
   static rsi::RsiLink<net::UdpPort<mps2::Lan9118>> link(udp, lcfg, &g_faults);
+  // Announce ourselves to the host side: slirp learns our MAC from the request (otherwise it
+  // has to ARP for us first and the robot's first datagram goes unanswered).
+  (void)udp.resolve(kHostIp);
   semihost::puts("rsi-node: listening on 10.0.2.15:49152\n");
   for (;;) {
     const rsi::PollResult p = link.poll();

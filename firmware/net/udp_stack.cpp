@@ -154,6 +154,26 @@ std::size_t UdpStack::on_arp(std::span<const std::uint8_t> f, std::span<std::uin
   return len;
 }
 
+std::size_t UdpStack::build_arp_request(std::uint32_t target_ip, std::span<std::uint8_t> frame) const {
+  constexpr std::size_t len = 60;
+  if (frame.size() < len) return 0;
+  for (std::size_t i = 0; i < len; ++i) frame[i] = 0;
+  std::uint8_t* f = frame.data();
+  for (int i = 0; i < 6; ++i) f[i] = 0xFF;
+  copy(f + 6, cfg_.mac.data(), 6);
+  put16(f + 12, kEtherArp);
+  std::uint8_t* a = f + kEthHeader;
+  put16(a, 1);
+  put16(a + 2, kEtherIpv4);
+  a[4] = 6;
+  a[5] = 4;
+  put16(a + 6, 1);  // request
+  copy(a + 8, cfg_.mac.data(), 6);
+  put32(a + 14, cfg_.ip);
+  put32(a + 24, target_ip);  // target hardware address stays zero
+  return len;
+}
+
 void UdpStack::on_ipv4(std::span<const std::uint8_t> f) {
   if (f.size() < kEthHeader + kIpHeader) {
     ++n_.drop_runt;

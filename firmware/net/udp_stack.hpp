@@ -83,6 +83,11 @@ class UdpStack {
   // its length, or 0 when `to` has no ARP entry (counted) or the payload is too big.
   std::size_t build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame);
 
+  // An ARP request (broadcast) for target_ip, written to frame: its length (60) or 0 if frame is
+  // too small. Sent at start-up for the peer it announces us to the peer (RFC 826: the target
+  // learns the requester) and resolves the peer before its first datagram needs an answer.
+  std::size_t build_arp_request(std::uint32_t target_ip, std::span<std::uint8_t> frame) const;
+
   const NetCounters& counters() const { return n_; }
   NetCounters& counters() { return n_; }
   const ArpEntry* arp_lookup(std::uint32_t ip) const;
@@ -140,6 +145,13 @@ class UdpPort {
   }
 
   UdpStack& stack() { return stack_; }
+
+  // Sends an ARP request for ip (see UdpStack::build_arp_request).
+  hal::IoResult resolve(std::uint32_t ip) {
+    const std::size_t n = stack_.build_arp_request(ip, reply_);
+    if (n == 0) return hal::IoResult::Error;
+    return send_frame(std::span<const std::uint8_t>(reply_.data(), n));
+  }
 
  private:
   hal::IoResult send_frame(std::span<const std::uint8_t> f) {

@@ -113,6 +113,26 @@ TEST(UdpStack, AnswersArpForItsAddressAndLearnsTheRequester) {
   LONGS_EQUAL(1, s.counters().arp_replies);
 }
 
+TEST(UdpStack, ArpRequestWeSendIsAnsweredByAPeerAndTeachesUsItsAddress) {
+  UdpStack us(our_config());
+  NetConfig rc = robot_config();
+  rc.static_arp = {};
+  UdpStack robot(rc);
+  const std::size_t n = us.build_arp_request(kRobotIp, g_frame);
+  LONGS_EQUAL(60, n);
+  LONGS_EQUAL(0xFF, g_frame[0]);   // broadcast
+  LONGS_EQUAL(1, g_frame[21]);     // request
+  // The robot answers it (and learns us), and its answer teaches us the robot's MAC.
+  const std::size_t r = robot.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(60, r);
+  CHECK(robot.arp_lookup(kOurIp) != nullptr);
+  LONGS_EQUAL(0, us.on_frame(std::span<const std::uint8_t>(g_reply.data(), r), g_frame));
+  const ArpEntry* e = us.arp_lookup(kRobotIp);
+  CHECK(e != nullptr);
+  LONGS_EQUAL(kRobotMac[3], e->mac[3]);
+  LONGS_EQUAL(0, us.counters().arp_replies);  // a reply is learned, never answered
+}
+
 TEST(UdpStack, IgnoresArpForOthersAndShortArp) {
   UdpStack s(our_config());
   LONGS_EQUAL(0, s.on_frame(std::span<const std::uint8_t>(g_frame.data(), arp_request(0xC0A80163)), g_reply));
