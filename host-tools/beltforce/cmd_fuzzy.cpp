@@ -108,7 +108,13 @@ int eval(const bf::cli::Args& args) {
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
     const auto comma = line.find(',');
     if (comma == std::string::npos) throw std::invalid_argument("line " + std::to_string(lineno) + ": expected e,ec");
-    const q16 e = parse_decimal(line.substr(0, comma)), ec = parse_decimal(line.substr(comma + 1));
+    q16 e, ec;
+    try {
+      e = parse_decimal(line.substr(0, comma));
+      ec = parse_decimal(line.substr(comma + 1));
+    } catch (const std::invalid_argument& ex) {
+      throw std::invalid_argument("line " + std::to_string(lineno) + ": " + ex.what());
+    }
     // Prime a fresh controller so this cycle's error is e and its change is ec: e_prev = e - ec, f_meas = 0.
     const std::int64_t e_prev = std::int64_t{e.raw()} - ec.raw();
     if (e_prev > INT32_MAX || e_prev < INT32_MIN)
