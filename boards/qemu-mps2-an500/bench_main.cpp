@@ -130,6 +130,25 @@ q16 profile(int k) {
   return 20_q16;
 }
 
+// Stack high-water mark: the stack is painted below the current frame at start, scanned at the
+// end (the images run with the 8 KiB stack of linker/sections.ld, the nucleo image's size).
+extern "C" std::uint32_t _estack;
+extern "C" char _stack_size;  // linker symbol: its address is the value
+constexpr std::uint32_t kPaint = 0xA5C3E1F7u;
+std::uint32_t* stack_bottom() {
+  return reinterpret_cast<std::uint32_t*>(reinterpret_cast<char*>(&_estack) - reinterpret_cast<std::uintptr_t>(&_stack_size));
+}
+__attribute__((noinline)) void paint_stack() {
+  std::uint32_t here = 0;
+  asm volatile("mov %0, sp" : "=r"(here));
+  for (std::uint32_t* p = stack_bottom(); reinterpret_cast<std::uint32_t>(p) < here - 64; ++p) *p = kPaint;
+}
+std::uint32_t stack_used() {
+  const std::uint32_t* p = stack_bottom();
+  while (p < &_estack && *p == kPaint) ++p;
+  return static_cast<std::uint32_t>(reinterpret_cast<const char*>(&_estack) - reinterpret_cast<const char*>(p));
+}
+
 template <typename T>
 inline void opaque(T& v) {  // keeps input generation out of the measured span
   asm volatile("" : "+m"(v));
@@ -138,6 +157,7 @@ inline void opaque(T& v) {  // keeps input generation out of the measured span
 }  // namespace
 
 int main() {
+  paint_stack();
   constexpr int kN = 400;
   Step s;
   std::int32_t sink = 0;
@@ -268,6 +288,11 @@ int main() {
     semihost::puts(" cycles: counts are not of the FORCE path\n");
     return 3;
   }
+  semihost::puts("bench: stack high-water mark ");
+  semihost::put_dec(stack_used());
+  semihost::puts(" of ");
+  semihost::put_dec(reinterpret_cast<std::uintptr_t>(&_stack_size));
+  semihost::puts(" bytes\n");
   semihost::puts("bench: control step output checksum ");
   semihost::put_hex(static_cast<std::uint32_t>(sink));
   semihost::puts("\n");
