@@ -15,6 +15,8 @@
 //   6  sensing::gravity_load alone
 //   7  control::correction_limit alone (speed gain loop)
 //   8  app::step alone (FORCE)
+//   9  rsi::parse_rob of the full RSI 3 packet (firmware/rsi/rsi_test_packets.hpp kFull)
+//  10  rsi::format_sen of a reply with RKorr
 // Exit status 3 when the cell left FORCE during groups 1 or 8 (the counts would then be of
 // another state's path).
 // Gravity compensation and the belt-frame transform are sensing::compensate (eqs. 1-3, one KUKA
@@ -26,6 +28,9 @@
 #include "firmware/app/cell_config.hpp"
 #include "firmware/app/cell_loop.hpp"
 #include "firmware/control/defaults.hpp"
+#include "firmware/rsi/rsi_formatter.hpp"
+#include "firmware/rsi/rsi_parser.hpp"
+#include "firmware/rsi/rsi_test_packets.hpp"
 #include "firmware/control/fuzzy_pid.hpp"
 #include "firmware/control/speed_gain.hpp"
 #include "firmware/sensing/gravity_compensation.hpp"
@@ -147,6 +152,19 @@ std::uint32_t stack_used() {
   const std::uint32_t* p = stack_bottom();
   while (p < &_estack && *p == kPaint) ++p;
   return static_cast<std::uint32_t>(reinterpret_cast<const char*>(&_estack) - reinterpret_cast<const char*>(p));
+}
+
+rsi::Ipoc make_ipoc(std::uint32_t v) {  // decimal text, as the robot sends it
+  char d[10];
+  std::uint8_t n = 0;
+  do {
+    d[n++] = static_cast<char>('0' + v % 10);
+    v /= 10;
+  } while (v != 0);
+  rsi::Ipoc ip;
+  for (std::uint8_t i = 0; i < n; ++i) ip.text[i] = d[n - 1 - i];
+  ip.len = n;
+  return ip;
 }
 
 template <typename T>
@@ -279,6 +297,33 @@ int main() {
     cell.moved(o);
     if (o.state != app::CellState::Force) ++cell.left_force;
     sink ^= o.rkorr.z.raw();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    static rsi::RobPacket pkt;
+    std::string_view in = rsi::test_packets::kFull;
+    opaque(in);
+    bench_begin();
+    const rsi::ParseError e = rsi::parse_rob(in, pkt);
+    bench_end();
+    if (e != rsi::ParseError::Ok) return 4;
+    sink ^= pkt.rist.x.raw();
+  }
+  bench_group();
+
+  for (int k = 0; k < kN; ++k) {
+    static std::array<char, rsi::kMaxReply> out;
+    rsi::SenReply r{};
+    r.rkorr.z = q16::from_raw(-1311) + noise(600);
+    r.rkorr.x = noise(300);
+    const rsi::Ipoc ipoc = make_ipoc(4208862u + static_cast<std::uint32_t>(k));
+    opaque(r);
+    bench_begin();
+    const std::size_t n = rsi::format_sen(rsi::SenType{}, r, ipoc, out);
+    bench_end();
+    if (n == 0) return 5;
+    sink ^= static_cast<std::int32_t>(n);
   }
   bench_group();
 
