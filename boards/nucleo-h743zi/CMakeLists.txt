@@ -36,6 +36,6 @@ elseif(BF_ST_FLASH)
     DEPENDS beltforce-nucleo USES_TERMINAL VERBATIM)
 else()
   add_custom_target(flash
-    COMMAND ${CMAKE_COMMAND} -E echo "flash: install openocd or stlink-tools (scripts/setup.sh lists them)"
+    COMMAND ${CMAKE_COMMAND} -E echo "flash: needs openocd or st-flash: apt-get install openocd (or stlink-tools); CI does not install them"
     COMMAND ${CMAKE_COMMAND} -E false VERBATIM)
 endif()
