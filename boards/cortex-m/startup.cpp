@@ -47,7 +47,7 @@ extern "C" __attribute__((section(".isr_vector"), used)) const CoreVectors g_cor
 // calls, which would run before .data exists.
 extern "C" [[noreturn]] __attribute__((optimize("no-tree-loop-distribute-patterns"))) void Reset_Handler() {
   reg(kScbVtor) = reinterpret_cast<std::uint32_t>(&g_core_vectors);
-  reg(kScbCpacr) |= (0xFu << 20);  // CP10/CP11 full access: the FPU, before any float code runs
+  reg(kScbCpacr) = reg(kScbCpacr) | ((0xFu << 20));  // CP10/CP11 full access: the FPU, before any float code runs
   asm volatile("dsb\n isb" ::: "memory");
   for (std::uint32_t *s = &_sidata, *d = &_sdata; d < &_edata;) *d++ = *s++;
   for (std::uint32_t* d = &_sbss; d < &_ebss;) *d++ = 0;

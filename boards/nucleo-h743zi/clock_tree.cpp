@@ -30,15 +30,15 @@ void power_vos0() {
   // §6.6.2: VOS1 first, then overdrive (SYSCFG_PWRCR.ODEN) gives VOS0.
   reg(pwr::D3CR) = (reg(pwr::D3CR) & ~pwr::D3CR_VOS_MASK) | pwr::D3CR_VOS_SCALE1;
   wait_set(pwr::D3CR, pwr::D3CR_VOSRDY);
-  reg(rcc::APB4ENR) |= rcc::APB4ENR_SYSCFGEN;
+  reg(rcc::APB4ENR) = reg(rcc::APB4ENR) | (rcc::APB4ENR_SYSCFGEN);
   read_back(rcc::APB4ENR);
-  reg(syscfg::PWRCR) |= syscfg::PWRCR_ODEN;
+  reg(syscfg::PWRCR) = reg(syscfg::PWRCR) | (syscfg::PWRCR_ODEN);
   wait_set(pwr::D3CR, pwr::D3CR_VOSRDY);
 }
 
 void pll1_from_hse() {
-  reg(rcc::CR) |= rcc::CR_HSEBYP;  // §8.7.2: bypass before HSEON
-  reg(rcc::CR) |= rcc::CR_HSEON;
+  reg(rcc::CR) = reg(rcc::CR) | (rcc::CR_HSEBYP);  // §8.7.2: bypass before HSEON
+  reg(rcc::CR) = reg(rcc::CR) | (rcc::CR_HSEON);
   wait_set(rcc::CR, rcc::CR_HSERDY);
   // §8.7.11 PLLCKSELR: PLLSRC[1:0] = 2 (HSE), DIVM1[9:4] = 1
   reg(rcc::PLLCKSELR) = (reg(rcc::PLLCKSELR) & ~((3u << 0) | (0x3Fu << 4))) | (2u << 0) | (kPllM1 << 4);
@@ -46,7 +46,7 @@ void pll1_from_hse() {
   reg(rcc::PLLCFGR) = (reg(rcc::PLLCFGR) & ~(0xFu << 0)) | (3u << 2) | (1u << 16) | (1u << 17);
   // §8.7.13 PLL1DIVR: DIVN1[8:0], DIVP1[15:9], DIVQ1[22:16], DIVR1[30:24], each value - 1
   reg(rcc::PLL1DIVR) = (kPllN1 - 1) | ((kPllP1 - 1) << 9) | ((kPllQ1 - 1) << 16) | ((2u - 1) << 24);
-  reg(rcc::CR) |= rcc::CR_PLL1ON;
+  reg(rcc::CR) = reg(rcc::CR) | (rcc::CR_PLL1ON);
   wait_set(rcc::CR, rcc::CR_PLL1RDY);
 }
 
@@ -86,7 +86,7 @@ void enable_caches() {
   asm volatile("dsb\n isb" ::: "memory");
   reg(core::SCB_ICIALLU) = 0;
   asm volatile("dsb\n isb" ::: "memory");
-  reg(core::SCB_CCR) |= core::CCR_IC;
+  reg(core::SCB_CCR) = reg(core::SCB_CCR) | (core::CCR_IC);
   reg(core::SCB_CSSELR) = 0;  // level 1 data cache
   asm volatile("dsb" ::: "memory");
   const std::uint32_t ccsidr = reg(core::SCB_CCSIDR);
@@ -94,7 +94,7 @@ void enable_caches() {
   for (std::uint32_t s = 0; s < sets; ++s)
     for (std::uint32_t w = 0; w < ways; ++w) reg(core::SCB_DCISW) = (s << 5) | (w << 30);  // 4 ways, 32-byte lines
   asm volatile("dsb" ::: "memory");
-  reg(core::SCB_CCR) |= core::CCR_DC;
+  reg(core::SCB_CCR) = reg(core::SCB_CCR) | (core::CCR_DC);
   asm volatile("dsb\n isb" ::: "memory");
 }
 
@@ -106,7 +106,7 @@ extern "C" void bf_board_init() {
   power_vos0();
   pll1_from_hse();
   switch_sysclk();
-  reg(bf::stm32h7::rcc::AHB2ENR) |= bf::stm32h7::rcc::AHB2ENR_SRAM3EN;  // D2 SRAM3: Ethernet DMA memory
+  reg(bf::stm32h7::rcc::AHB2ENR) = reg(bf::stm32h7::rcc::AHB2ENR) | (bf::stm32h7::rcc::AHB2ENR_SRAM3EN);  // D2 SRAM3: Ethernet DMA memory
   mpu_eth_noncacheable();
   enable_caches();
 }

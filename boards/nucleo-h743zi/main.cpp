@@ -40,13 +40,13 @@ net::MacAddr board_mac() {
 
 void pins_fdcan1() {
   // PD0 = FDCAN1_RX, PD1 = FDCAN1_TX, AF9 (STM32H743 datasheet Table 9).
-  reg(rcc::AHB4ENR) |= rcc::ahb4enr_gpio('D');
+  reg(rcc::AHB4ENR) = reg(rcc::AHB4ENR) | (rcc::ahb4enr_gpio('D'));
   read_back(rcc::AHB4ENR);
   const std::uint32_t b = gpio::base('D');
   reg(b + gpio::MODER) = (reg(b + gpio::MODER) & ~0xFu) | 0xAu;  // PD0, PD1 alternate function
-  reg(b + gpio::OSPEEDR) |= 0x5u;                                // medium speed is plenty at 1 Mbit/s
+  reg(b + gpio::OSPEEDR) = reg(b + gpio::OSPEEDR) | (0x5u);                                // medium speed is plenty at 1 Mbit/s
   reg(b + gpio::AFRL) = (reg(b + gpio::AFRL) & ~0xFFu) | 0x99u;
-  reg(rcc::APB1HENR) |= rcc::APB1HENR_FDCANEN;
+  reg(rcc::APB1HENR) = reg(rcc::APB1HENR) | (rcc::APB1HENR_FDCANEN);
   read_back(rcc::APB1HENR);
 }
 

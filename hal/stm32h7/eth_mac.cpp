@@ -69,7 +69,7 @@ void rx_give(std::uint32_t i) {
 void pins_rmii() {
   // NUCLEO-H743ZI2 RMII, all AF11: PA1 REF_CLK, PA2 MDIO, PA7 CRS_DV, PC1 MDC, PC4 RXD0,
   // PC5 RXD1, PG11 TX_EN, PG13 TXD0, PB13 TXD1 (UM2407 Table 16 / solder bridges as shipped).
-  reg(rcc::AHB4ENR) |= rcc::ahb4enr_gpio('A') | rcc::ahb4enr_gpio('B') | rcc::ahb4enr_gpio('C') | rcc::ahb4enr_gpio('G');
+  reg(rcc::AHB4ENR) = reg(rcc::AHB4ENR) | (rcc::ahb4enr_gpio('A') | rcc::ahb4enr_gpio('B') | rcc::ahb4enr_gpio('C') | rcc::ahb4enr_gpio('G'));
   read_back(rcc::AHB4ENR);
   struct Pin {
     char port;
@@ -90,13 +90,13 @@ void pins_rmii() {
 
 bool EthMac::init(const std::array<std::uint8_t, 6>& mac) {
   // RMII must be selected while the MAC is held in reset / before its clocks run (§58.4.2).
-  reg(rcc::APB4ENR) |= rcc::APB4ENR_SYSCFGEN;
+  reg(rcc::APB4ENR) = reg(rcc::APB4ENR) | (rcc::APB4ENR_SYSCFGEN);
   reg(syscfg::PMCR) = (reg(syscfg::PMCR) & ~syscfg::PMCR_EPIS_MASK) | syscfg::PMCR_EPIS_RMII;
   pins_rmii();
-  reg(rcc::AHB1ENR) |= rcc::AHB1ENR_ETH1MACEN | rcc::AHB1ENR_ETH1TXEN | rcc::AHB1ENR_ETH1RXEN;
+  reg(rcc::AHB1ENR) = reg(rcc::AHB1ENR) | (rcc::AHB1ENR_ETH1MACEN | rcc::AHB1ENR_ETH1TXEN | rcc::AHB1ENR_ETH1RXEN);
   read_back(rcc::AHB1ENR);
 
-  e(DMAMR) |= 1u;  // SWR: needs the PHY's 50 MHz REF_CLK to complete
+  e(DMAMR) = e(DMAMR) | (1u);  // SWR: needs the PHY's 50 MHz REF_CLK to complete
   for (std::uint32_t i = 0; (e(DMAMR) & 1u) != 0; ++i)
     if (i > 10'000'000) return false;
 
@@ -127,8 +127,8 @@ bool EthMac::init(const std::array<std::uint8_t, 6>& mac) {
     if (i > 100'000 || !mdio_read(kBmcr, v)) return false;
   if (!mdio_write(kBmcr, BMCR_ANEN | BMCR_ANRESTART)) return false;
 
-  e(DMACTXCR) |= 1u;  // ST
-  e(DMACRXCR) |= 1u;  // SR
+  e(DMACTXCR) = e(DMACTXCR) | (1u);  // ST
+  e(DMACRXCR) = e(DMACRXCR) | (1u);  // SR
   for (std::uint32_t i = 0; i < 3000; ++i) {
     if (poll_link()) return true;
     spin(480'000);  // ~1 ms at 480 MHz

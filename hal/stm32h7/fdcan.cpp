@@ -3,27 +3,18 @@
 #include "hal/stm32h7/regs.hpp"
 
 namespace bf::stm32h7 {
-namespace {
-
 using namespace fdcan;
 
-volatile std::uint32_t& r(std::uint32_t off) { return reg(kBase1 + off); }
-volatile std::uint32_t* ram_word(std::uint32_t word) {
-  return reinterpret_cast<volatile std::uint32_t*>(kMessageRam + 4 * word);
-}
-
-}  // namespace
-
 void Fdcan::enter_config() {
-  r(CCCR) |= CCCR_INIT;
+  r(CCCR) = r(CCCR) | (CCCR_INIT);
   while ((r(CCCR) & CCCR_INIT) == 0) {
   }
-  r(CCCR) |= CCCR_CCE;  // configuration change enable (only while INIT)
+  r(CCCR) = r(CCCR) | (CCCR_CCE);  // configuration change enable (only while INIT)
 }
 
 void Fdcan::leave_config() {
-  r(CCCR) &= ~(CCCR_CCE);
-  r(CCCR) &= ~(CCCR_INIT);
+  r(CCCR) = r(CCCR) & (~(CCCR_CCE));
+  r(CCCR) = r(CCCR) & (~(CCCR_INIT));
   while ((r(CCCR) & CCCR_INIT) != 0) {
   }
 }
@@ -113,7 +104,7 @@ void Fdcan::poll() {
   // Bus-off: the M_CAN has set INIT. Clearing it (after a hold-off, so a shorted bus is not
   // hammered) starts the recovery sequence; the BO flag clears when it completes.
   if (bus_off && (r(CCCR) & CCCR_INIT) != 0 && ++bus_off_polls_ >= cfg_.bus_off_holdoff_polls) {
-    r(CCCR) &= ~(CCCR_CCE | CCCR_INIT);
+    r(CCCR) = r(CCCR) & (~(CCCR_CCE | CCCR_INIT));
     bus_off_polls_ = 0;
   }
 }

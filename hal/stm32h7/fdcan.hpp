@@ -30,6 +30,11 @@ struct FdcanConfig {
 
 class Fdcan {
  public:
+  // The register block and message RAM addresses: FDCAN1's by default; the host tests point
+  // them at plain memory (the driver's logic then runs unchanged; hardware behaviour is theirs
+  // to play: e.g. setting PSR.BO and CCCR.INIT to stage a bus-off).
+  explicit Fdcan(std::uintptr_t regs = fdcan::kRegs1, std::uintptr_t ram = fdcan::kRam1) : regs_(regs), ram_(ram) {}
+
   // false when no exact bit timing exists for the configuration.
   bool init(const FdcanConfig& cfg);
 
@@ -42,7 +47,12 @@ class Fdcan {
  private:
   void enter_config();
   void leave_config();
+  volatile std::uint32_t& r(std::uint32_t off) const { return *reinterpret_cast<volatile std::uint32_t*>(regs_ + off); }
+  volatile std::uint32_t* ram_word(std::uint32_t word) const {
+    return reinterpret_cast<volatile std::uint32_t*>(ram_ + 4 * word);
+  }
 
+  std::uintptr_t regs_, ram_;
   FdcanConfig cfg_{};
   fdcan::Layout layout_ = fdcan::default_layout();
   hal::CanStatus status_{};

@@ -10,6 +10,9 @@
 
 namespace bf::stm32h7::fdcan {
 
+// FDCAN1 registers and the message RAM (RM0433 §2.3.2, §56.4.1).
+inline constexpr std::uintptr_t kRegs1 = 0x4000A000, kRam1 = 0x4000AC00;
+
 // --- nominal bit timing (NBTP): bit = (1 + tseg1 + tseg2) time quanta of brp kernel clocks ----
 struct BitTiming {
   std::uint32_t brp = 0, tseg1 = 0, tseg2 = 0, sjw = 0;  // actual values (register holds value - 1)

@@ -14,7 +14,7 @@ bool unlock() {
   return (reg(flash::CR(kB)) & flash::CR_LOCK) == 0;
 }
 
-void lock() { reg(flash::CR(kB)) |= flash::CR_LOCK; }
+void lock() { reg(flash::CR(kB)) = reg(flash::CR(kB)) | flash::CR_LOCK; }
 
 // Waits until the queued operation is done; false (flags cleared) on any error.
 bool wait_done() {
@@ -42,9 +42,9 @@ bool ParamFlash::erase(std::uint8_t sector) {
   if (sector > 1 || !unlock()) return false;
   reg(flash::CCR(kB)) = flash::SR_ERRORS | flash::SR_EOP;
   reg(flash::CR(kB)) = flash::CR_SER | flash::CR_PSIZE_X64 | flash::cr_snb(kSectors[sector]);
-  reg(flash::CR(kB)) |= flash::CR_START;
+  reg(flash::CR(kB)) = reg(flash::CR(kB)) | (flash::CR_START);
   const bool ok = wait_done();
-  reg(flash::CR(kB)) &= ~(flash::CR_SER | flash::CR_START);
+  reg(flash::CR(kB)) = reg(flash::CR(kB)) & (~(flash::CR_SER | flash::CR_START));
   lock();
   invalidate_dcache(address(sector, 0), flash::kSectorBytes);
   return ok;
@@ -67,7 +67,7 @@ bool ParamFlash::program(std::uint8_t sector, std::uint32_t offset, std::span<co
   }
   asm volatile("dsb" ::: "memory");
   const bool ok = wait_done();
-  reg(flash::CR(kB)) &= ~flash::CR_PG;
+  reg(flash::CR(kB)) = reg(flash::CR(kB)) & (~flash::CR_PG);
   lock();
   invalidate_dcache(address(sector, offset), flash::kFlashWordBytes);
   return ok;
