@@ -4,8 +4,19 @@
 
 namespace bf::params {
 
+bool sensor_ids_clear(std::uint8_t sensor_base, std::uint8_t node) {
+  const std::uint32_t lo = std::uint32_t{sensor_base} << 4, hi = lo | 0x0Fu;
+  // NMT, SYNC and every COB-ID this node uses (EMCY, TPDO1, TPDO2, SDO tx/rx, heartbeat).
+  const std::uint32_t ids[] = {0x000, 0x080, 0x080u + node, 0x180u + node, 0x280u + node,
+                               0x580u + node, 0x600u + node, 0x700u + node};
+  for (auto id : ids)
+    if (id >= lo && id <= hi) return false;
+  return true;
+}
+
 Fault validate(const ParamSet& p) {
   if (p.canopen.node_id < 1 || p.canopen.node_id > 127) return Fault::InvalidParameter;
+  if (!sensor_ids_clear(p.cell.ati.base_id, p.canopen.node_id)) return Fault::InvalidParameter;
   return app::validate(p.cell);
 }
 

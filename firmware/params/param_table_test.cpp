@@ -149,6 +149,21 @@ TEST(ParamTable, CrossFieldRulesRefuseAndChangeNothing) {
   LONGS_EQUAL(0, g_active.cell.selection[2]);
 }
 
+// The sensor's 16 IDs (base*16 ..) must avoid NMT/SYNC and this node's COB-IDs (node 0x10 by default).
+TEST(ParamTable, SensorIdsMustNotCollideWithThisNode) {
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2400, 0, 0x59).abort));  // 0x590 = SDO tx of node 0x10
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2400, 0, 0x00).abort));  // 0x000 NMT
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2400, 0, 0x19).abort));  // 0x190 TPDO1
+  LONGS_EQUAL(0x20, g_active.cell.ati.base_id);
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2400, 0, 0x21).abort));
+  // The rule itself, for the other COB-IDs of node 0x10 (and the factory base with the last node ID).
+  CHECK_TRUE(sensor_ids_clear(0x20, 0x7F));
+  CHECK_FALSE(sensor_ids_clear(0x71, 0x10));  // 0x710 heartbeat
+  CHECK_FALSE(sensor_ids_clear(0x61, 0x10));  // 0x610 SDO rx
+  CHECK_FALSE(sensor_ids_clear(0x09, 0x10));  // 0x090 EMCY
+  CHECK_FALSE(sensor_ids_clear(0x08, 0x10));  // 0x080 SYNC
+}
+
 TEST(ParamTable, CycleSetsControllerPeriodsToo) {
   LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2222, 0, 12000).abort));
   LONGS_EQUAL(12000, g_active.cell.pid.tc_us);

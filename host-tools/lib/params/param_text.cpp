@@ -129,6 +129,11 @@ std::string format_value(const Entry& e, std::int64_t v) {
   if (e.row == nullptr) return std::to_string(v);
   const ParamDef& r = *e.row;
   if (r.type == PType::Q16) return q16_text(static_cast<std::int32_t>(v));
+  if (r.unit == "ipv4") {
+    const auto u = static_cast<std::uint32_t>(v);
+    return std::to_string(u >> 24) + "." + std::to_string((u >> 16) & 0xFF) + "." + std::to_string((u >> 8) & 0xFF) + "." +
+           std::to_string(u & 0xFF);
+  }
   if (r.unit == "term" && v >= 0 && v < 7) return kTerms[v];
   if (r.unit == "bits" || (r.type == PType::U32 && (r.index < 0x2000 || r.index == 0x2000))) {
     char b[24];
@@ -141,7 +146,8 @@ std::string format_value(const Entry& e, std::int64_t v) {
 
 std::string format_with_unit(const Entry& e, std::int64_t v) {
   std::string s = format_value(e, v);
-  if (e.row != nullptr && !e.row->unit.empty() && e.row->unit != "term" && e.row->unit != "bits" && e.row->unit != "1")
+  if (e.row != nullptr && !e.row->unit.empty() && e.row->unit != "term" && e.row->unit != "bits" && e.row->unit != "1" &&
+      e.row->unit != "ipv4")
     s += " " + std::string(e.row->unit);
   return s;
 }
@@ -155,6 +161,23 @@ std::int64_t parse_value(const Entry& e, const std::string& text) {
   if (t == PType::Bool || (e.row != nullptr && e.row->type == PType::U8 && e.row->max == 1)) {
     if (text == "true" || text == "on" || text == "yes") return 1;
     if (text == "false" || text == "off" || text == "no") return 0;
+  }
+  if (e.row != nullptr && e.row->unit == "ipv4" && text.find('.') != std::string::npos) {
+    std::uint32_t v = 0;
+    int parts = 0;
+    std::size_t at = 0;
+    while (at <= text.size() && parts < 4) {
+      const std::size_t dot = text.find('.', at);
+      unsigned long b = 0;
+      if (!parse_uint(text.substr(at, dot == std::string::npos ? std::string::npos : dot - at), 10, b) || b > 255)
+        throw std::invalid_argument("bad IPv4 address '" + text + "'");
+      v = (v << 8) | static_cast<std::uint32_t>(b);
+      ++parts;
+      if (dot == std::string::npos) break;
+      at = dot + 1;
+    }
+    if (parts != 4) throw std::invalid_argument("bad IPv4 address '" + text + "'");
+    return v;
   }
   if (text.rfind("0x", 0) == 0 || text.rfind("0X", 0) == 0) {
     unsigned long long v = 0;
