@@ -81,12 +81,19 @@ CalibrationError prepare_calibration(const RawCalibration& raw, Calibration& out
 }
 
 Wrench6 gages_to_wrench(const Calibration& cal, const RawGages& g, const GageBias& bias) {
-  std::array<std::int64_t, 6> d{};
-  for (std::size_t j = 0; j < 6; ++j) d[j] = std::int64_t{g[j]} * (std::int64_t{1} << kBiasFracBits) - bias.q8[j];
+  // |d| < 2^25 fits int32, so each product is one 32x32->64 multiply-accumulate (SMLAL on the M7).
+  // A bias inside the gage range (BiasCapture, set_bias) keeps |d| <= 2^24; an absurd one is
+  // clamped at 2^25 so the dot product below can never overflow int64.
+  constexpr std::int64_t kDMax = std::int64_t{1} << 25;
+  std::array<std::int32_t, 6> d{};
+  for (std::size_t j = 0; j < 6; ++j) {
+    const std::int64_t v = std::int64_t{g[j]} * (std::int64_t{1} << kBiasFracBits) - bias.q8[j];
+    d[j] = static_cast<std::int32_t>(v > kDMax ? kDMax : (v < -kDMax ? -kDMax : v));
+  }
   Wrench6 w;
   for (std::size_t i = 0; i < 6; ++i) {
     std::int64_t acc = 0;
-    for (std::size_t j = 0; j < 6; ++j) acc += std::int64_t{cal.k[i][j]} * d[j];
+    for (std::size_t j = 0; j < 6; ++j) acc += std::int64_t{cal.k[i][j]} * std::int64_t{d[j]};
     const int out_shift = cal.shift[i] + kBiasFracBits - 16;
     w[i] = q16::from_raw(fx::detail::sat32(fx::detail::shr_round(acc, out_shift)));
   }

@@ -171,3 +171,15 @@ TEST(AtiCalibration, OutputSaturatesInsteadOfWrapping) {
   w = gages_to_wrench(cal, RawGages{-32768, -32768, -32768, -32768, -32768, -32768}, GageBias{});
   CHECK(w[0] == bf::q16::min());
 }
+
+TEST(AtiCalibration, AbsurdBiasIsBoundedNotUndefined) {
+  Calibration cal;
+  CHECK(prepare_calibration(mini45(), cal) == CalibrationError::None);
+  GageBias b;
+  b.q8 = {INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN};
+  const bf::Wrench6 w = gages_to_wrench(cal, RawGages{-32768, 32767, -32768, 32767, -32768, 32767}, b);
+  // d clamped at -+2^25 counts/256: a finite, deterministic (if meaningless) wrench.
+  GageBias c;
+  c.q8 = {1 << 25, -(1 << 25), 1 << 25, -(1 << 25), 1 << 25, -(1 << 25)};
+  CHECK(w == gages_to_wrench(cal, RawGages{0, 0, 0, 0, 0, 0}, c));
+}
