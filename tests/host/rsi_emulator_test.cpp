@@ -194,3 +194,23 @@ TEST(RsiEmulator, SenReaderIsStrict) {
   CHECK_FALSE(read_sen("<Sen Type=\"ImFree\"><IPOC>5</IPOC>"));
   CHECK_FALSE(read_sen("<Sen Type=\"ImFree\"><IPOC>5</IPC></Sen>"));
 }
+
+TEST(RsiEmulator, TwelveMillisecondIpoCycle) {
+  RobotEmulatorConfig cfg;
+  cfg.cycle_s = 0.012;  // #IPO
+  cfg.t_pos_s = 0.012;
+  RobotEmulator emu(cfg);
+  VirtualRsiResponder fw(request_z(0.03));
+  const RobotSummary s = run_lockstep(emu, [&](std::string_view p) { return fw.answer(p); }, 10);
+  CHECK(s.passed());
+  CHECK_EQUAL(4208862U + 10U * 12U, emu.ipoc());
+  DOUBLES_EQUAL(0.3, s.total_correction[2], 1e-9);
+  CHECK(emu.next_packet().find("<IPOC>4208982</IPOC>") != std::string::npos);
+}
+
+TEST(RsiEmulator, SenReaderRefusesOversizeReplies) {
+  std::string big = "<Sen Type=\"ImFree\"><IPOC>5</IPOC>";
+  big += std::string(1100, ' ');
+  big += "</Sen>";
+  CHECK_FALSE(read_sen(big));
+}
