@@ -180,3 +180,27 @@ TEST(CellPlant, SuddenForceAboveLimitRetractsOffTheBelt) {
   CHECK(r.last.stop);
   CHECK(r.st.limiter.total.z == r.cfg.max_total_mm);
 }
+
+TEST(CellPlant, TwelveMillisecondIpoCycleAlsoSettles) {
+  Rig r;
+  r.cfg.cycle_us = r.cfg.pid.tc_us = r.cfg.speed_gain.tc_us = 12000;  // RSI_ON(#IPO)
+  r.start();
+  plant::ForceLoopParams p = rig_plant(r.cfg);
+  p.t_s = 0.012;  // the robot's position loop at the IPO rate
+  r.plant = plant::ForceLoopPlant{p};
+  r.plant.set_surface(1.0);
+  r.plant.reset(0.0);
+  r.cycle({CommandKind::Enable, q16::one()});
+  r.cycle({CommandKind::Approach, {}});
+  r.run_until([&] { return r.last.state == CellState::Force; }, 1000);
+  CHECK(r.last.state == CellState::Force);
+  for (int i = 0; i < 250; ++i) r.cycle();  // 3 s
+  Band b;
+  for (int i = 0; i < 84; ++i) {
+    r.cycle();
+    b.add(r.plant.true_force() - 15.0);
+  }
+  std::printf("\n[cell_plant] 12 ms cycle, flat belt, 1 s steady: error %.4f..%.4f N, rms %.4f N\n", b.min, b.max, b.rms());
+  CHECK(b.max < 0.2 && b.min > -0.2);
+  CHECK(r.st.faults.latched() == Fault::None);
+}
