@@ -92,6 +92,7 @@ int run_identify(const std::string& csv, const std::string& out, const IdentifyO
     write_param_file(o, p,
                      "identified by `beltforce calib` from " + csv + " (" + std::to_string(samples.size()) + " poses)");
     std::printf("wrote %s\n", out.c_str());
+    std::printf("to load them into the device: beltforce param --can IF %s then save\n", param_commands(p).c_str());
   }
   return f == bf::Fault::None ? 0 : 1;
 }

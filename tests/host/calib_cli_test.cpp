@@ -16,8 +16,8 @@
 
 namespace {
 
-int beltforce(const std::string& args, std::string& out) {
-  const std::string cmd = std::string(BF_BIN_DIR) + "/beltforce calib " + args + " 2>&1";
+int run_beltforce(const std::string& args, std::string& out) {
+  const std::string cmd = std::string(BF_BIN_DIR) + "/beltforce " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return -1;
   char buf[512];
@@ -26,6 +26,8 @@ int beltforce(const std::string& args, std::string& out) {
   const int st = pclose(p);
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
+
+int beltforce(const std::string& args, std::string& out) { return run_beltforce("calib " + args, out); }
 
 bool has(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
 
@@ -58,6 +60,18 @@ TEST(CalibCli, SimulateIdentifyAndWriteParameters) {
   const bf::calib::GravityParams t = bf::calib::demo_params();
   CHECK(std::abs(p.weight_n - t.weight_n) < 0.005 * t.weight_n);
   CHECK((p.cog_mm - t.cog_mm).cwiseAbs().maxCoeff() < 1.0);
+  // The printed `beltforce param` command line loads them into the (simulated) device.
+  const std::string key = "beltforce param --can IF ";
+  const auto at = out.find(key);
+  CHECK(at != std::string::npos);
+  std::string sets = out.substr(at + key.size(), out.find('\n', at) - at - key.size());
+  CHECK(sets.size() > 10 && sets.substr(sets.size() - 10) == " then save");
+  sets.resize(sets.size() - 10);
+  std::string dev;
+  CHECK_EQUAL(0, run_beltforce("param --sim " + sets + " then get gravity.weight_n gravity.cog_mm", dev));
+  const auto w = dev.find("gravity.weight_n = ");
+  CHECK(w != std::string::npos);
+  DOUBLES_EQUAL(p.weight_n, std::atof(dev.c_str() + w + 19), 1e-4);  // the device holds what calib found
 }
 
 TEST(CalibCli, NarrowPosesPrintAdvice) {

@@ -117,13 +117,23 @@ TEST(CalibParamFile, WriteThenReadRoundTrips) {
   write_param_file(io, p, "test");
   const std::string text = io.str();
   CHECK(text.find("gravity.weight_n = 45.000000\n") != std::string::npos);
-  CHECK(text.find("gravity.cog_z_mm = 85.000000\n") != std::string::npos);
+  CHECK(text.find("gravity.zero = 1.200000, -0.800000, 2.500000, 0.050000, -0.030000, 0.020000\n") != std::string::npos);
+  CHECK(text.find("gravity.cog_mm = 3.000000, -2.000000, 85.000000\n") != std::string::npos);
   CHECK(text.find("gravity.base_tilt_x_deg = 1.500000\n") != std::string::npos);
+  CHECK(text.find("belt.abc_deg = 12.500000, -3.000000, 180.000000\n") != std::string::npos);
   const GravityParams q = read_param_file(io);
   DOUBLES_EQUAL(p.weight_n, q.weight_n, 1e-6);
   CHECK((p.f0 - q.f0).norm() < 1e-6 && (p.m0 - q.m0).norm() < 1e-6 && (p.cog_mm - q.cog_mm).norm() < 1e-6);
   CHECK((p.belt_abc_deg - q.belt_abc_deg).norm() < 1e-6 && (p.sensor_abc_deg - q.sensor_abc_deg).norm() < 1e-6);
   DOUBLES_EQUAL(p.tilt_y_deg, q.tilt_y_deg, 1e-6);
+}
+
+TEST(CalibParamFile, CommandLineForBeltforceParam) {
+  GravityParams p = demo_params();
+  const std::string c = param_commands(p);
+  CHECK(c.find("set gravity.zero 1.200000,-0.800000,2.500000,0.050000,-0.030000,0.020000 then ") == 0);
+  CHECK(c.find(" then set gravity.weight_n 45.000000 then set gravity.cog_mm 3.000000,-2.000000,85.000000") !=
+        std::string::npos);
 }
 
 TEST(CalibParamFile, OtherModulesNamesAreIgnoredUnknownGravityNamesRefused) {
@@ -136,6 +146,19 @@ TEST(CalibParamFile, OtherModulesNamesAreIgnoredUnknownGravityNamesRefused) {
   } catch (const std::invalid_argument& e) {
     STRCMP_EQUAL("line 2: unknown parameter 'gravity.mass_kg'", e.what());
   }
+  std::istringstream count("gravity.cog_mm = 1, 2\n");
+  try {
+    read_param_file(count);
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    STRCMP_EQUAL("line 1: 'gravity.cog_mm' wants 3 value(s), got 2", e.what());
+  }
+  std::istringstream element("gravity.cog_mm[2] = 85\ngravity.zero[5]=0.25\n");
+  const GravityParams el = read_param_file(element);
+  DOUBLES_EQUAL(85, el.cog_mm.z(), 0);
+  DOUBLES_EQUAL(0.25, el.m0.z(), 0);
+  std::istringstream bad_el("gravity.cog_mm[3] = 1\n");
+  CHECK_THROWS(std::invalid_argument, read_param_file(bad_el));
   std::istringstream nonum("gravity.weight_n = heavy\n");
   CHECK_THROWS(std::invalid_argument, read_param_file(nonum));
   std::istringstream noeq("gravity.weight_n 3\n");

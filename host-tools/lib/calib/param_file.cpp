@@ -6,24 +6,26 @@
 #include <cstdlib>
 #include <istream>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
-#include <utility>
 #include <vector>
 
 namespace bf::calib {
 namespace {
 
+struct Field {
+  const char* name;
+  std::vector<double*> values;
+};
 
-std::vector<std::pair<std::string, double*>> fields(GravityParams& p) {
-  return {{"gravity.zero_fx_n", &p.f0[0]},         {"gravity.zero_fy_n", &p.f0[1]},
-          {"gravity.zero_fz_n", &p.f0[2]},         {"gravity.zero_tx_nm", &p.m0[0]},
-          {"gravity.zero_ty_nm", &p.m0[1]},        {"gravity.zero_tz_nm", &p.m0[2]},
-          {"gravity.weight_n", &p.weight_n},       {"gravity.cog_x_mm", &p.cog_mm[0]},
-          {"gravity.cog_y_mm", &p.cog_mm[1]},      {"gravity.cog_z_mm", &p.cog_mm[2]},
-          {"gravity.base_tilt_x_deg", &p.tilt_x_deg}, {"gravity.base_tilt_y_deg", &p.tilt_y_deg},
-          {"gravity.sensor_a_deg", &p.sensor_abc_deg[0]}, {"gravity.sensor_b_deg", &p.sensor_abc_deg[1]},
-          {"gravity.sensor_c_deg", &p.sensor_abc_deg[2]}, {"gravity.belt_a_deg", &p.belt_abc_deg[0]},
-          {"gravity.belt_b_deg", &p.belt_abc_deg[1]},     {"gravity.belt_c_deg", &p.belt_abc_deg[2]}};
+std::vector<Field> fields(GravityParams& p) {
+  return {{"gravity.zero", {&p.f0[0], &p.f0[1], &p.f0[2], &p.m0[0], &p.m0[1], &p.m0[2]}},
+          {"gravity.weight_n", {&p.weight_n}},
+          {"gravity.cog_mm", {&p.cog_mm[0], &p.cog_mm[1], &p.cog_mm[2]}},
+          {"gravity.base_tilt_x_deg", {&p.tilt_x_deg}},
+          {"gravity.base_tilt_y_deg", {&p.tilt_y_deg}},
+          {"gravity.sensor_abc_deg", {&p.sensor_abc_deg[0], &p.sensor_abc_deg[1], &p.sensor_abc_deg[2]}},
+          {"belt.abc_deg", {&p.belt_abc_deg[0], &p.belt_abc_deg[1], &p.belt_abc_deg[2]}}};
 }
 
 std::string trim(const std::string& s) {
@@ -32,17 +34,41 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
 }
 
+std::string number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
+
+std::string joined(const Field& f, const char* sep) {
+  std::string s;
+  for (std::size_t i = 0; i < f.values.size(); ++i) s += (i ? sep : "") + number(*f.values[i]);
+  return s;
+}
+
+double parse_number(const std::string& text, int line) {
+  char* end = nullptr;
+  errno = 0;
+  const double d = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(d))
+    throw std::invalid_argument("line " + std::to_string(line) + ": '" + text + "' is not a finite number");
+  return d;
+}
+
 }  // namespace
 
 void write_param_file(std::ostream& out, const GravityParams& p, const std::string& comment) {
   out << "# beltforce gravity compensation parameters (docs/gravity-compensation.md)\n";
   if (!comment.empty()) out << "# " << comment << "\n";
   GravityParams copy = p;
-  char buf[128];
-  for (const auto& [name, value] : fields(copy)) {
-    std::snprintf(buf, sizeof buf, "%s = %.6f\n", name.c_str(), *value);
-    out << buf;
-  }
+  for (const Field& f : fields(copy)) out << f.name << " = " << joined(f, ", ") << "\n";
+}
+
+std::string param_commands(const GravityParams& p) {
+  GravityParams copy = p;
+  std::string s;
+  for (const Field& f : fields(copy)) s += std::string(s.empty() ? "" : " then ") + "set " + f.name + " " + joined(f, ",");
+  return s;
 }
 
 GravityParams read_param_file(std::istream& in) {
@@ -56,18 +82,37 @@ GravityParams read_param_file(std::istream& in) {
     if (s.empty() || s[0] == '#') continue;
     const auto eq = s.find('=');
     if (eq == std::string::npos) throw std::invalid_argument("line " + std::to_string(line) + ": expected 'name = value'");
-    const std::string name = trim(s.substr(0, eq)), value = trim(s.substr(eq + 1));
-    if (name.rfind("gravity.", 0) != 0) continue;
-    double* target = nullptr;
-    for (auto& [n, ptr] : table)
-      if (n == name) target = ptr;
-    if (!target) throw std::invalid_argument("line " + std::to_string(line) + ": unknown parameter '" + name + "'");
-    char* end = nullptr;
-    errno = 0;
-    const double d = std::strtod(value.c_str(), &end);
-    if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE || !std::isfinite(d))
-      throw std::invalid_argument("line " + std::to_string(line) + ": '" + value + "' is not a finite number");
-    *target = d;
+    std::string name = trim(s.substr(0, eq));
+    const std::string value = trim(s.substr(eq + 1));
+    if (name.rfind("gravity.", 0) != 0 && name.rfind("belt.abc_deg", 0) != 0) continue;
+    // "name[k]" addresses one element.
+    long element = -1;
+    if (const auto br = name.find('['); br != std::string::npos && name.back() == ']') {
+      char* end = nullptr;
+      const std::string idx = name.substr(br + 1, name.size() - br - 2);
+      element = std::strtol(idx.c_str(), &end, 10);
+      if (idx.empty() || *end != '\0' || element < 0)
+        throw std::invalid_argument("line " + std::to_string(line) + ": bad element index in '" + name + "'");
+      name = name.substr(0, br);
+    }
+    Field* f = nullptr;
+    for (auto& t : table)
+      if (name == t.name) f = &t;
+    if (!f) throw std::invalid_argument("line " + std::to_string(line) + ": unknown parameter '" + name + "'");
+    if (element >= 0) {
+      if (static_cast<std::size_t>(element) >= f->values.size())
+        throw std::invalid_argument("line " + std::to_string(line) + ": '" + name + "' has " +
+                                    std::to_string(f->values.size()) + " elements");
+      *f->values[static_cast<std::size_t>(element)] = parse_number(value, line);
+      continue;
+    }
+    std::vector<std::string> parts;
+    std::stringstream ss(value);
+    for (std::string part; std::getline(ss, part, ',');) parts.push_back(trim(part));
+    if (parts.size() != f->values.size())
+      throw std::invalid_argument("line " + std::to_string(line) + ": '" + name + "' wants " +
+                                  std::to_string(f->values.size()) + " value(s), got " + std::to_string(parts.size()));
+    for (std::size_t i = 0; i < parts.size(); ++i) *f->values[i] = parse_number(parts[i], line);
   }
   return p;
 }

@@ -1,11 +1,15 @@
-// The gravity parameters as a text parameter file: one `name = value` per line, '#' comments,
-// SI-ish units in the name (docs/gravity-compensation.md lists them). Names:
-//   gravity.zero_fx_n  gravity.zero_fy_n  gravity.zero_fz_n  gravity.zero_tx_nm gravity.zero_ty_nm gravity.zero_tz_nm
-//   gravity.weight_n   gravity.cog_x_mm   gravity.cog_y_mm   gravity.cog_z_mm
-//   gravity.base_tilt_x_deg (phi)  gravity.base_tilt_y_deg (varphi)
-//   gravity.sensor_a_deg gravity.sensor_b_deg gravity.sensor_c_deg   (fixed R_fs)
-//   gravity.belt_a_deg   gravity.belt_b_deg   gravity.belt_c_deg     (taught R1)
-// The device's parameter set (firmware/params, another module) is meant to use the same names.
+// The gravity parameters as a text parameter file, named exactly as the device's parameter table
+// (firmware/params/param_table.hpp, docs/parameters.md) names them, arrays as comma lists:
+//   gravity.zero = fx, fy, fz, tx, ty, tz      N, N*m (sensor frame)   0x2300:01..06
+//   gravity.weight_n = g                       N                       0x2301
+//   gravity.cog_mm = x, y, z                   mm (sensor frame)       0x2302:01..03
+//   gravity.base_tilt_x_deg = phi              deg                     0x2303
+//   gravity.base_tilt_y_deg = varphi           deg                     0x2304
+//   gravity.sensor_abc_deg = A, B, C           deg (fixed R_fs)        0x2305:01..03
+//   belt.abc_deg = A, B, C                     deg (taught R1)         0x2306:01..03
+// One `name = value` per line, '#' comments. Single elements ("gravity.cog_mm[2] = 85") are read
+// too. The same values can be written to a device with `beltforce param set NAME V0,V1,...`;
+// param_commands() spells that command line out.
 #pragma once
 
 #include <iosfwd>
@@ -16,8 +20,11 @@
 namespace bf::calib {
 
 void write_param_file(std::ostream& out, const GravityParams& p, const std::string& comment = "");
-// Reads the gravity.* names (others are ignored: the file may hold the whole device set).
-// Throws std::invalid_argument naming the line on malformed input or an unknown gravity.* name.
+// Reads the names above (others are ignored: the file may hold the whole device set). Throws
+// std::invalid_argument naming the line on malformed input or an unknown gravity.* name.
 GravityParams read_param_file(std::istream& in);
+
+// "set gravity.zero 1.2,-0.8,... then set gravity.weight_n 45 then ..." for `beltforce param`.
+std::string param_commands(const GravityParams& p);
 
 }  // namespace bf::calib
