@@ -68,6 +68,18 @@ bool Daemon::start() {
     std::fprintf(stderr, "beltforced: CAN: %s (bring it up: docs/linux-rt.md)\n", can_.error().c_str());
     return false;
   }
+  {
+    const hal::CanLinkInfo& l = can_.link();
+    if (!l.up) std::fprintf(stderr, "beltforced: warning: %s is down: nothing can be sent (ip link set %s up)\n",
+                            opt_.can_interface.c_str(), opt_.can_interface.c_str());
+    const std::uint32_t want = sensing::ati::bit_rate_of(ati_cfg_.baud_code);
+    if (l.bitrate != 0 && l.bitrate != want)
+      std::fprintf(stderr, "beltforced: warning: %s runs at %u bit/s, the sensor is configured for %u bit/s\n",
+                   opt_.can_interface.c_str(), l.bitrate, want);
+    if (l.has_controller && l.state != hal::CanBusState::ErrorActive)
+      std::fprintf(stderr, "beltforced: warning: %s controller state %u at start (TEC %u REC %u)\n",
+                   opt_.can_interface.c_str(), static_cast<unsigned>(l.state), l.tec, l.rec);
+  }
   if (!udp_.open(opt_.rsi_bind)) {
     std::fprintf(stderr, "beltforced: RSI: %s\n", udp_.error().c_str());
     return false;

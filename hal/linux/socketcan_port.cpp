@@ -37,6 +37,7 @@ SocketCanPort& SocketCanPort::operator=(SocketCanPort&& o) noexcept {
     tx_busy_ = o.tx_busy_;
     last_errno_ = o.last_errno_;
     error_ = std::move(o.error_);
+    link_ = std::move(o.link_);
   }
   return *this;
 }
@@ -84,6 +85,15 @@ bool SocketCanPort::open(const std::string& ifname, const Options& opt) {
   }
   fd_ = s;
   error_.clear();
+  std::string nlerr;
+  if (query_can_link(ifname, link_, nlerr) && link_.has_controller) {
+    status_.state = link_.state;
+    if (link_.state == CanBusState::BusOff) ++status_.bus_off_count;
+    if (link_.has_counters) {
+      status_.tx_errors = link_.state == CanBusState::BusOff && link_.tec < 256 ? 256 : link_.tec;
+      status_.rx_errors = link_.rec;
+    }
+  }
   return true;
 }
 

@@ -4,6 +4,8 @@
 //   - error frames are enabled (CAN_RAW_ERR_FILTER) and decoded into CanStatus: bus-off, restart,
 //     controller warning/passive/active, controller overflows, TEC/REC from data[6..7]
 //     (linux/can/error.h); they are never handed to the caller as data frames
+//   - open() seeds the status from the kernel (rtnetlink: state, TEC/REC of a real controller;
+//     can_netlink.hpp), since error frames only report later transitions; link() keeps what it saw
 //   - socket receive-queue drops are counted from SO_RXQ_OVFL into CanStatus::rx_overflows; the
 //     kernel attaches its drop counter to the next frame it queues, so a drop becomes visible
 //     when the following frame is received
@@ -15,6 +17,7 @@
 #include <string>
 
 #include "hal/can.hpp"
+#include "hal/linux/can_netlink.hpp"
 
 struct can_frame;
 
@@ -42,6 +45,7 @@ class SocketCanPort {
   bool is_open() const { return fd_ >= 0; }
   int fd() const { return fd_; }
   const std::string& error() const { return error_; }
+  const CanLinkInfo& link() const { return link_; }  // as found by open()
 
   IoResult send(const CanFrame& f);
   IoResult receive(CanFrame& f);
@@ -64,6 +68,7 @@ class SocketCanPort {
   std::uint64_t tx_ = 0, rx_ = 0, tx_busy_ = 0;
   int last_errno_ = 0;
   std::string error_;
+  CanLinkInfo link_{};
 };
 static_assert(CanPort<SocketCanPort>);
 

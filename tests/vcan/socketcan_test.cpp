@@ -4,6 +4,8 @@
 #include <linux/can/error.h>
 #include <sys/socket.h>
 
+#include <cerrno>
+
 #include <string>
 #include <vector>
 
@@ -186,4 +188,25 @@ TEST(SocketCanVcan, SocketQueueOverflowIsCountedExactly) {
   CHECK(s.rx_overflows > 0);
   CHECK(got.size() > 0);
   UNSIGNED_LONGS_EQUAL(static_cast<unsigned long>(n), got.size() + s.rx_overflows);
+}
+
+TEST(SocketCanVcan, KernelLinkInfoSeenAtOpen) {
+  const CanLinkInfo& l = rx.link();
+  CHECK(l.found);
+  CHECK(l.up);
+  STRCMP_EQUAL("vcan", l.kind.c_str());
+  CHECK_FALSE(l.has_controller);  // vcan has no controller state: status stays ErrorActive
+  CHECK(rx.status().state == CanBusState::ErrorActive);
+}
+
+TEST(SocketCanVcan, DownInterfaceIsReportedAndRefusesToSend) {
+  // vcan1 is created by the VM's init next to vcan0
+  LONGS_EQUAL(0, bf::vcan_test::run("ip link set vcan1 down"));
+  SocketCanPort p;
+  CHECK_TEXT(p.open("vcan1"), p.error().c_str());  // binding works on a down interface ...
+  CHECK_FALSE(p.link().up);                        // ... but the port knows
+  CHECK(p.send(make(0x1, 1)) == IoResult::Error);  // ENETDOWN: an error, not WouldBlock
+  LONGS_EQUAL(ENETDOWN, p.last_errno());
+  LONGS_EQUAL(0, bf::vcan_test::run("ip link set vcan1 up"));
+  CHECK(p.send(make(0x1, 1)) == IoResult::Ok);
 }
