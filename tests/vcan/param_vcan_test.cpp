@@ -87,14 +87,15 @@ TEST_GROUP(ParamOverVcan) {
 
 TEST(ParamOverVcan, RawFramesAndTheTool) {
   Daemon d(ifname, file);
-  SdoDump dump(ifname);
   std::string out;
   // The tool over SocketCAN.
   LONGS_EQUAL(0, tool(ifname, {"get", "control.kp0", "device_name", "fc1.e.points"}, out));
   CHECK_TEXT(out.find("control.kp0 = 0.1 u/N") != std::string::npos, out.c_str());
   CHECK_TEXT(out.find("device_name = beltforce") != std::string::npos, out.c_str());
   CHECK_TEXT(out.find("fc1.e.points = -6, -4, -2, 0, 2, 4, 6 N") != std::string::npos, out.c_str());
-  // Raw requests with cansend, answers with candump (CiA 301 frames, written out here):
+  // Raw requests with cansend, answers with candump (CiA 301 frames, written out here). candump
+  // starts after the tool's run so it sees only these answers.
+  SdoDump dump(ifname);
   // expedited upload of 0x1017:00 -> 4B 17 10 00 E8 03 00 00 (1000 ms)
   LONGS_EQUAL(0, bf::vcan_test::run("cansend " + ifname + " 610#4017100000000000"));
   STRCMP_EQUAL("590#4B171000E8030000", dump.next().c_str());
