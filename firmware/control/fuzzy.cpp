@@ -17,7 +17,9 @@ Membership fuzzify(const FuzzyAxis& axis, q16 x) {
 
 namespace {
 // a + (b - a) * w, w in [0, 1]: the two-term weighted average with weights (1-w, w).
-q16 lerp(q16 a, q16 b, q30 w) { return a + fx::mul(b - a, w); }
+// Forced inline: it is the inner step of every inference (3 per output); GCC's heuristics left it
+// out of line, which cost ~160 instructions per full controller step (scripts/callgrind-step.sh).
+[[gnu::always_inline]] inline q16 lerp(q16 a, q16 b, q30 w) { return a + fx::mul(b - a, w); }
 }  // namespace
 
 q16 infer(const FuzzyOutput& out, const Membership& e, const Membership& ec) {
