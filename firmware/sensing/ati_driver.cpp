@@ -56,6 +56,8 @@ static StepShape shape_of(std::uint8_t step, std::uint8_t slot) {
     case 8: return {Op::SerialNumber, Op::SerialNumber, 1, 8};
     case 9: return {Op::CountsPerUnit, Op::CountsPerUnit, 1, 8};
     case 10: return {Op::UnitCodes, Op::UnitCodes, 1, 2};
+    case 12: return {Op::SetBaseId, Op::SetBaseId, 1, 0};
+    case 13: return {Op::SetBaud, Op::SetBaud, 1, 0};
     default: return {Op::MatrixRow, Op::MatrixRow, 3, 8};  // steps 2..7
   }
 }
@@ -64,6 +66,8 @@ hal::CanFrame AtiDriverCore::step_request() const {
   const auto s = static_cast<std::uint8_t>(step_);
   const StepShape sh = shape_of(s, cfg_.calibration_slot);
   if (step_ == Step::SetCal) return request(cfg_.base_id, Op::SetCalibration, cfg_.calibration_slot);
+  if (step_ == Step::SetBase) return request(cfg_.base_id, Op::SetBaseId, new_base_);
+  if (step_ == Step::SetBaud) return request(cfg_.base_id, Op::SetBaud, new_baud_);
   if (sh.request == Op::MatrixRow) return request(cfg_.base_id, Op::MatrixRow, static_cast<std::uint8_t>(s - 2));
   return request(cfg_.base_id, sh.request);
 }
@@ -83,6 +87,15 @@ void AtiDriverCore::fail_attempt(std::uint64_t now_ns) {
 
 void AtiDriverCore::advance_step(std::uint64_t now_ns) {
   auto next = static_cast<Step>(static_cast<std::uint8_t>(step_) + 1);
+  if (next == Step::Commissioned) {
+    outstanding_ = false;
+    state_ = AtiState::Commissioned;  // stays here: the new settings need a power cycle and a new config
+    return;
+  }
+  if (step_ == Step::SetBase) {
+    begin_step(next);
+    return;
+  }
   if (next == Step::Counts && !board_.version.at_least(3, 7)) {
     // Older firmware answers neither request: every Mini45 calibration uses 1e6 counts per unit.
     raw_cal_.counts = CountsPerUnit{};
@@ -122,7 +135,7 @@ void AtiDriverCore::on_frame(const hal::CanFrame& f, std::uint64_t now_ns) {
   if (f.extended || base_of(f.id) != cfg_.base_id || f.id > 0x7FFu) return;
   // A 0-byte frame on the SG ID is a request (ours or another master's), never an answer.
   if (opcode_of(f.id) == static_cast<std::uint8_t>(Op::ReadSg) && f.dlc == 0 && !f.rtr) return;
-  if (state_ == AtiState::Startup) on_startup_frame(f, now_ns);
+  if (state_ == AtiState::Startup || state_ == AtiState::Commissioning) on_startup_frame(f, now_ns);
   else if (state_ == AtiState::Running) on_sg_frame(f, now_ns);
 }
 
@@ -162,6 +175,10 @@ void AtiDriverCore::on_startup_frame(const hal::CanFrame& f, std::uint64_t now_n
       break;
     case Step::Counts: raw_cal_.counts = parse_counts(f); break;
     case Step::Units: raw_cal_.units = parse_units(f); break;
+    case Step::SetBase:
+    case Step::SetBaud: break;  // a 0-byte acknowledgement
+    case Step::Done:
+    case Step::Commissioned: return;  // no request is outstanding in these steps
     default: {
       const auto row = static_cast<std::size_t>(static_cast<std::uint8_t>(step_) - 2);
       const FloatPair p = parse_matrix_frame(f);
@@ -287,9 +304,9 @@ void AtiDriverCore::end_transaction(std::uint64_t now_ns) {
 bool AtiDriverCore::next_tx(std::uint64_t now_ns, hal::CanFrame& out) {
   if ((state_ == AtiState::Failed || state_ == AtiState::Lost) && now_ns >= restart_at_) start(now_ns);
 
-  if (state_ == AtiState::Startup) {
+  if (state_ == AtiState::Startup || state_ == AtiState::Commissioning) {
     if (outstanding_ && now_ns - sent_at_ >= cfg_.response_timeout_ns) fail_attempt(now_ns);
-    if (state_ != AtiState::Startup || !want_send_) return false;
+    if ((state_ != AtiState::Startup && state_ != AtiState::Commissioning) || !want_send_) return false;
     out = step_request();
     want_send_ = false;
     outstanding_ = true;
@@ -318,8 +335,22 @@ bool AtiDriverCore::next_tx(std::uint64_t now_ns, hal::CanFrame& out) {
   return true;
 }
 
+bool AtiDriverCore::commission(std::uint8_t new_base, std::uint8_t new_baud, std::uint64_t now_ns) {
+  (void)now_ns;
+  if (new_base > kMaxBaseId || new_baud > 15 || state_ == AtiState::Startup || state_ == AtiState::Commissioning) {
+    log_.raise(Fault::InvalidParameter);
+    return false;
+  }
+  capture_.cancel();
+  new_base_ = new_base;
+  new_baud_ = new_baud;
+  state_ = AtiState::Commissioning;
+  begin_step(Step::SetBase);
+  return true;
+}
+
 void AtiDriverCore::tx_refused() {
-  if (state_ == AtiState::Startup) {
+  if (state_ == AtiState::Startup || state_ == AtiState::Commissioning) {
     want_send_ = true;
     outstanding_ = false;
   } else if (state_ == AtiState::Running && outstanding_) {

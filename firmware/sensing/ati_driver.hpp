@@ -61,7 +61,9 @@ constexpr std::uint64_t min_poll_period_ns(std::uint8_t baud_code) {
 // False (the caller raises InvalidParameter) for out-of-range fields or a rate the bus cannot carry.
 bool validate(const AtiDriverConfig& cfg);
 
-enum class AtiState : std::uint8_t { Idle, Startup, Running, Lost, Failed };
+// Commissioning -> Commissioned: a new base ID / bit rate was acknowledged by the board; it takes
+// effect at the board's next power-up, so the driver stops and waits for a restart with the new config.
+enum class AtiState : std::uint8_t { Idle, Startup, Running, Lost, Failed, Commissioning, Commissioned };
 
 struct AtiSample {
   Wrench6 wrench{};         // sensor frame, N and N*m (Q15.16), bias subtracted
@@ -99,6 +101,11 @@ class AtiDriverCore {
   // Oldest undelivered sample (FIFO of kFifo; overruns drop the oldest and are counted).
   bool pop(AtiSample& out);
 
+  // Programs a new base ID (0..0x7F) and baud code (0..15) into the board (opcodes 0xD, 0xE, each
+  // acknowledged with a 0-byte frame). Refused (false, InvalidParameter) for out-of-range values or
+  // while a start-up runs. The board keeps answering on the old ID until it is power-cycled.
+  bool commission(std::uint8_t new_base, std::uint8_t new_baud, std::uint64_t now_ns);
+
   TareResult tare(bool in_contact);
   bool tare_busy() const { return capture_.busy(); }
   const GageBias& bias() const { return bias_; }
@@ -113,7 +120,8 @@ class AtiDriverCore {
   static constexpr std::size_t kFifo = 8;
 
  private:
-  enum class Step : std::uint8_t { Version, SetCal, Matrix0, Matrix5 = Matrix0 + 5, Serial, Counts, Units, Done };
+  enum class Step : std::uint8_t { Version, SetCal, Matrix0, Matrix5 = Matrix0 + 5, Serial, Counts, Units, Done,
+                                   SetBase, SetBaud, Commissioned };
   void begin_step(Step s);
   void advance_step(std::uint64_t now_ns);
   void fail_attempt(std::uint64_t now_ns);
@@ -133,6 +141,7 @@ class AtiDriverCore {
   Step step_ = Step::Version;
   std::uint8_t attempts_ = 0;
   std::uint8_t frames_got_ = 0;  // frames of the current multi-frame answer
+  std::uint8_t new_base_ = 0, new_baud_ = 0;  // commissioning targets
   RawCalibration raw_cal_{};
   BoardInfo board_{};
   Calibration cal_{};

@@ -399,3 +399,42 @@ TEST(AtiDriverEmulator, StickyWatchdogBitRestartsOnlyOnce) {
   UNSIGNED_LONGS_EQUAL(2, rig.drv.core().stats().startups);
   UNSIGNED_LONGS_EQUAL(1, rig.log.count(Fault::SensorStatusWarning));
 }
+
+TEST(AtiDriverEmulator, CommissioningMovesTheBoardAfterAPowerCycle) {
+  AtiRig rig(quiet_emulator(), driver_cfg());
+  rig.start();
+  CHECK(rig.run_until_running());
+  CHECK_FALSE(rig.drv.core().commission(0x80, 1, rig.clock.now_ns()));  // base is 7 bits
+  UNSIGNED_LONGS_EQUAL(1, rig.log.count(Fault::InvalidParameter));
+  CHECK(rig.drv.core().commission(0x31, 3, rig.clock.now_ns()));
+  rig.run_for_ms(20);
+  CHECK(rig.drv.core().state() == AtiState::Commissioned);
+  UNSIGNED_LONGS_EQUAL(0x31, rig.emu.pending_base_id());
+  UNSIGNED_LONGS_EQUAL(3, rig.emu.pending_baud_code());
+  UNSIGNED_LONGS_EQUAL(0x20, rig.emu.base_id());  // still the old ID until power-up
+  rig.emu.power_cycle();
+  // A driver configured for the new settings finds the board; the old one would not.
+  auto dcfg = driver_cfg();
+  dcfg.base_id = 0x31;
+  dcfg.baud_code = 3;
+  sensing::ati::AtiDriver<hal::VirtualCanPort> again(*rig.drv_port, dcfg, rig.log);
+  again.start(rig.clock.now_ns());
+  for (int i = 0; i < 3000 && again.core().state() != AtiState::Running; ++i) {
+    again.poll(rig.clock.now_ns());
+    rig.emu.pump(*rig.emu_port, rig.clock.now_ns());
+    rig.clock.advance_ns(10'000);
+  }
+  CHECK(again.core().state() == AtiState::Running);
+  UNSIGNED_LONGS_EQUAL(0, rig.log.count(Fault::SensorStartupFailed));
+}
+
+TEST(AtiDriverEmulator, CommissioningWithoutAcknowledgementFails) {
+  AtiRig rig(quiet_emulator(), driver_cfg());
+  rig.start();
+  CHECK(rig.run_until_running());
+  rig.emu.faults().no_answer = emulators::AtiFaultInjection::kForever;
+  CHECK(rig.drv.core().commission(0x31, 3, rig.clock.now_ns()));
+  rig.run_for_ms(20);
+  CHECK(rig.drv.core().state() == AtiState::Failed);
+  UNSIGNED_LONGS_EQUAL(1, rig.log.count(Fault::SensorStartupFailed));
+}
