@@ -22,7 +22,7 @@ inline constexpr RuleTable kDkp{{
     {PB, PB, PB, PB, PB, PM, PM},  // e NB
     {PB, PB, PM, PM, PM, PS, PS},  // e NM
     {PB, PM, PM, PM, PM, PS, PS},  // e NS
-    {PS, PS, PM, PM, PM, PS, PS},  // e ZO
+    {PS, PS, PM, PS, PM, PS, PS},  // e ZO
     {PS, PS, PM, PM, PM, PM, PB},  // e PS
     {PS, PS, PM, PM, PM, PB, PB},  // e PM
     {PM, PM, PB, PB, PB, PB, PB},  // e PB
@@ -44,7 +44,7 @@ inline constexpr RuleTable kDkd{{
     {PM, PB, PB, PB, PB, PB, PM},  // e NB
     {PM, PM, PB, PB, PB, PM, PM},  // e NM
     {PS, PM, PB, PB, PB, PM, PS},  // e NS
-    {PS, PM, PB, PB, PB, PM, PS},  // e ZO
+    {PS, PM, PM, PM, PM, PM, PS},  // e ZO
     {PS, PM, PB, PB, PB, PM, PS},  // e PS
     {PM, PM, PB, PB, PB, PM, PM},  // e PM
     {PM, PB, PB, PB, PB, PB, PM},  // e PB

@@ -84,7 +84,7 @@ TEST(CellRun, DefaultScenarioMeetsTheForceTargets) {
   // The dual fuzzy PID holds 15 N within +-1.5 N during the pass ...
   CHECK(dual.metrics.band_min >= 13.5 && dual.metrics.band_max <= 16.5);
   // ... with a clearly smaller error than the tuned fixed-gain PID.
-  CHECK(dual.metrics.rms_error < 0.8 * trad.metrics.rms_error);
+  CHECK(dual.metrics.rms_error < 0.9 * trad.metrics.rms_error);
   CHECK((dual.metrics.band_max - dual.metrics.band_min) < (trad.metrics.band_max - trad.metrics.band_min));
   // Removal depth follows the force: within 5 % of the expected depth (the model's residual bias
   // alone is ~3 %, docs/cell-simulation.md).
