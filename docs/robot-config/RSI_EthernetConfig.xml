@@ -6,8 +6,9 @@
        - SENTYPE: the <Sen Type> string the firmware writes (LinkConfig::sen_type, default ImFree);
        - SEND: RIst, RSol, AIPos, ASPos, Delay (the firmware parses what is there);
        - RECEIVE: RKorr.X..C as RELATIVE per-cycle increments (set in the RSI diagram / ST_PATHCORR),
-         HOLDON="1" as the project requires (see docs/rsi.md: in RELATIVE mode this repeats the last
-         increment when a reply is missing; the firmware's max_step bounds that repetition).
+         HOLDON="0": in RELATIVE mode HOLDON="1" would repeat the last increment when a reply is
+         missing, a motion the firmware never commanded; with "0" a missing reply is a zero
+         increment and the robot holds (docs/rsi.md, "HOLDON in RELATIVE mode").
      Keep every packet below 1024 bytes: both sides use 1024-byte buffers. -->
 <ROOT>
   <CONFIG>
@@ -27,12 +28,12 @@
   </SEND>
   <RECEIVE>
     <ELEMENTS>
-      <ELEMENT TAG="RKorr.X" TYPE="DOUBLE" INDX="1" HOLDON="1" />
-      <ELEMENT TAG="RKorr.Y" TYPE="DOUBLE" INDX="2" HOLDON="1" />
-      <ELEMENT TAG="RKorr.Z" TYPE="DOUBLE" INDX="3" HOLDON="1" />
-      <ELEMENT TAG="RKorr.A" TYPE="DOUBLE" INDX="4" HOLDON="1" />
-      <ELEMENT TAG="RKorr.B" TYPE="DOUBLE" INDX="5" HOLDON="1" />
-      <ELEMENT TAG="RKorr.C" TYPE="DOUBLE" INDX="6" HOLDON="1" />
+      <ELEMENT TAG="RKorr.X" TYPE="DOUBLE" INDX="1" HOLDON="0" />
+      <ELEMENT TAG="RKorr.Y" TYPE="DOUBLE" INDX="2" HOLDON="0" />
+      <ELEMENT TAG="RKorr.Z" TYPE="DOUBLE" INDX="3" HOLDON="0" />
+      <ELEMENT TAG="RKorr.A" TYPE="DOUBLE" INDX="4" HOLDON="0" />
+      <ELEMENT TAG="RKorr.B" TYPE="DOUBLE" INDX="5" HOLDON="0" />
+      <ELEMENT TAG="RKorr.C" TYPE="DOUBLE" INDX="6" HOLDON="0" />
       <ELEMENT TAG="Stop" TYPE="BOOL" INDX="7" HOLDON="0" />
     </ELEMENTS>
   </RECEIVE>
