@@ -10,7 +10,7 @@ namespace bf::stm32h7 {
 
 class Iwdg {
  public:
-  // timeout 1..4000 ms (prescaler /4 .. /256 chosen to fit the 12-bit reload); false if outside.
+  // timeout 1..32768 ms (prescaler /4 .. /256 chosen to fit the 12-bit reload); false if outside.
   bool start(std::uint32_t timeout_ms);
   void kick();
   // Read once at boot (RCC_RSR.IWDG1RSTF), then the reset flags are cleared.
