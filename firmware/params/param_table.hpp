@@ -423,8 +423,8 @@ constexpr std::size_t stored_value_count() {
   return n;
 }
 
-// Table sanity, checked at compile time: sorted by (index, sub), no overlaps, Config rows bound,
-// defaults inside their own ranges.
+// Table sanity, checked at compile time: sorted by (index, sub), no overlaps, Config rows have a
+// getter, defaults inside their own ranges.
 constexpr bool table_consistent() {
   const ParamSet d = default_param_set();
   for (std::size_t k = 0; k < kParamTable.size(); ++k) {
@@ -436,7 +436,9 @@ constexpr bool table_consistent() {
       if (prev.index > r.index || (prev.index == r.index && prev_last >= r.sub)) return false;
     }
     if (r.source == Source::Config) {
-      if (r.get == nullptr || (r.access != Access::Ro && r.set == nullptr)) return false;
+      // (No `r.get == nullptr` test here: GCC's -fsanitize=undefined makes comparing a lambda's
+      // function pointer non-constant. Calling a null getter below fails the build just as well;
+      // the setters are checked at run time in param_table_test.cpp.)
       const unsigned n = r.count == 0 ? 1u : r.count;
       for (unsigned e = 0; e < n; ++e) {
         const std::int64_t v = r.get(d, static_cast<std::uint8_t>(e));

@@ -61,6 +61,12 @@ TEST(ParamTable, NamesUniqueAndRowsAddressable) {
   for (std::size_t a = 0; a < kParamTable.size(); ++a) {
     for (std::size_t b = a + 1; b < kParamTable.size(); ++b) CHECK_FALSE(kParamTable[a].name == kParamTable[b].name);
     const auto& r = kParamTable[a];
+    if (r.source == Source::Config) {
+      CHECK_TEXT(r.get != nullptr, r.name.data());
+      CHECK_TEXT(r.access == Access::Ro || r.set != nullptr, r.name.data());
+    } else {
+      CHECK_TEXT(r.get == nullptr && r.set == nullptr, r.name.data());
+    }
     const unsigned n = r.count == 0 ? 1u : r.count;
     for (unsigned e = 0; e < n; ++e) {
       std::uint8_t el = 0xFF;
