@@ -14,12 +14,13 @@ Vec3 force_of(const Wrench6& w) { return {w[0], w[1], w[2]}; }
 Vec3 torque_of(const Wrench6& w) { return {w[3], w[4], w[5]}; }
 Wrench6 join(const Vec3& f, const Vec3& t) { return Wrench6{{f[0], f[1], f[2], t[0], t[1], t[2]}}; }
 
-// (a_raw * b_raw - c_raw * d_raw) / 1000 in Q15.16: a, c in mm and b, d in N (both Q15.16) give
-// N*mm in Q.32; one rounding for the /1000 and the shift together. |r| <= 1000 mm keeps the two
-// products below 2^62.
-q16 cross_term_nm(q16 a, q16 b, q16 c, q16 d) {
-  const std::int64_t nmm_q32 = std::int64_t{a.raw()} * b.raw() - std::int64_t{c.raw()} * d.raw();
-  return q16::from_raw(sat32(div_round(nmm_q32, std::int64_t{1000} << 16)));
+// r_a * f_b - r_c * f_d in N*m: r in metres (Q1.30), f in N (Q15.16); one 64-bit accumulation,
+// one rounding, no division (the mm -> m scaling happened once in prepare()).
+q16 cross_term_nm(q30 r_a, q16 f_b, q30 r_c, q16 f_d) {
+  fx::Accumulator<16, 30> acc;
+  acc.add(f_b, r_a);
+  acc.add(f_d, -r_c);
+  return acc.result();
 }
 
 Rot3 rot_from_abc(const Vec3& abc) { return rot_from_kuka_abc(abc[0], abc[1], abc[2]); }
@@ -43,7 +44,9 @@ GravityModel prepare(const GravityConfig& cfg) {
   // g_B = (-g sin varphi, g sin phi cos varphi, -g cos phi cos varphi): eq. 2's vector.
   m.g_base = {-fx::mul(cfg.weight_n, varphi.sin), fx::mul(fx::mul(cfg.weight_n, phi.sin), varphi.cos),
               -fx::mul(fx::mul(cfg.weight_n, phi.cos), varphi.cos)};
-  m.cog_mm = cfg.cog_mm;
+  // mm (Q15.16) -> m (Q1.30): raw * 2^14 / 1000, rounded; |cog| <= 1000 mm is 1 m, inside Q1.30.
+  for (std::size_t i = 0; i < 3; ++i)
+    m.cog_m[i] = q30::from_raw(sat32(div_round(std::int64_t{cfg.cog_mm[i].raw()} * (std::int64_t{1} << 14), 1000)));
   m.zero = cfg.zero;
   m.sensor_in_flange = rot_from_abc(cfg.sensor_abc_deg);
   m.belt_t = transpose(rot_from_abc(cfg.belt_abc_deg));
@@ -56,7 +59,7 @@ Rot3 sensor_rotation(const GravityModel& m, const Pose6& flange_pose) {
 
 Wrench6 gravity_load(const GravityModel& m, const Rot3& sensor_rot) {
   const Vec3 f = rot_apply_transposed(sensor_rot, m.g_base);
-  const Vec3& r = m.cog_mm;
+  const auto& r = m.cog_m;
   const Vec3 t{cross_term_nm(r[1], f[2], r[2], f[1]), cross_term_nm(r[2], f[0], r[0], f[2]),
                cross_term_nm(r[0], f[1], r[1], f[0])};
   return join(f, t);

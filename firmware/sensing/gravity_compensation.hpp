@@ -20,6 +20,8 @@
 // one KUKA rotation (3 sincos), a 3x3 product and four 3-vector rotations.
 #pragma once
 
+#include <array>
+
 #include "firmware/common/types.hpp"
 #include "firmware/faults/faults.hpp"
 #include "firmware/sensing/frames.hpp"
@@ -46,7 +48,7 @@ Fault validate(const GravityConfig& cfg);
 
 struct GravityModel {
   Vec3 g_base{};      // g_B, N
-  Vec3 cog_mm{};
+  std::array<q30, 3> cog_m{};  // centre of gravity in metres, Q1.30: r x g is then N*m without a division
   Wrench6 zero{};
   Rot3 sensor_in_flange{};  // R_fs
   Rot3 belt_t{};            // R1^T

@@ -120,7 +120,7 @@ void check_hash(const char* what, std::uint64_t expected, std::uint64_t actual) 
 constexpr std::uint64_t kGoldenDualFuzzyPid = 0xd4e8b277648872ceull;
 constexpr std::uint64_t kGoldenFixedGainPid = 0x8f0b7211f35ab843ull;
 constexpr std::uint64_t kGoldenTrig = 0x32a1f1a32d75de72ull;
-constexpr std::uint64_t kGoldenGravity = 0x1bacce17a24f0c8cull;
+constexpr std::uint64_t kGoldenGravity = 0x70399e2dcb1878b4ull;
 
 }  // namespace
 
