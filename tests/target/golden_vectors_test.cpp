@@ -116,8 +116,9 @@ void check_hash(const char* what, std::uint64_t expected, std::uint64_t actual) 
 }
 
 // The constants every build must reproduce (first computed on x86-64 -O0 and on Cortex-M7 -O2
-// under QEMU: identical).
-constexpr std::uint64_t kGoldenDualFuzzyPid = 0xd4e8b277648872ceull;
+// under QEMU: identical). History: dual fuzzy PID moved with fbc07e5 (Table 1 centre retune;
+// host and target agreed on the new value).
+constexpr std::uint64_t kGoldenDualFuzzyPid = 0xa03f2c83f2014d22ull;
 constexpr std::uint64_t kGoldenFixedGainPid = 0x8f0b7211f35ab843ull;
 constexpr std::uint64_t kGoldenTrig = 0x32a1f1a32d75de72ull;
 constexpr std::uint64_t kGoldenGravity = 0x70399e2dcb1878b4ull;
