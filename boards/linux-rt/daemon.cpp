@@ -86,6 +86,7 @@ bool Daemon::start() {
   }
   ati_cfg_.base_id = opt_.sensor_base_id;
   ati_cfg_.calibration_slot = opt_.calibration_slot;
+  ati_cfg_.response_timeout_ns = opt_.sensor_timeout_us * 1000u;
   if (!sensing::ati::validate(ati_cfg_)) {
     std::fprintf(stderr, "beltforced: ATI driver configuration invalid\n");
     return false;

@@ -57,6 +57,9 @@ ParseResult apply(const std::string& key, const std::string& value, const std::s
   } else if (key == "calibration-slot") {
     if (!parse_uint(value, 15, v)) return fail(origin, key, value, "expected 0..15");
     o.calibration_slot = static_cast<std::uint8_t>(v);
+  } else if (key == "sensor-timeout-ms") {
+    if (!parse_uint(value, 100, v) || v < 1) return fail(origin, key, value, "expected 1..100 (answer time of one ATI request)");
+    o.sensor_timeout_us = static_cast<std::uint32_t>(v) * 1000u;
   } else if (key == "rsi-bind") {
     if (!parse_endpoint(value, true, o.rsi_bind)) return fail(origin, key, value, "expected ADDRESS:PORT, e.g. 0.0.0.0:49152");
   } else if (key == "robot") {
@@ -195,6 +198,7 @@ dual fuzzy PID contact-force control. Every option can also be given in a config
   --can IFACE                SocketCAN interface of the sensor (default can0)
   --sensor-base-id N         NETCANOEM base ID 0..0x7F (default 0x20: IDs 0x200..0x20F)
   --calibration-slot N       sensor calibration 0..15 (default 0)
+  --sensor-timeout-ms N      answer time allowed per sensor request, 1..100 (default 2)
   --param-file PATH          stored parameter record (default /var/lib/beltforce/params.bin)
   --rt-priority N            SCHED_FIFO priority 1..99, 0 = none (default 80)
   --cpu N|none               pin the process to CPU N (default none)

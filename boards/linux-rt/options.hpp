@@ -18,6 +18,7 @@ struct Options {
   std::string can_interface = "can0";
   std::uint8_t sensor_base_id = 0x20;      // NETCANOEM factory default
   std::uint8_t calibration_slot = 0;
+  std::uint32_t sensor_timeout_us = 2000;  // per ATI request (gateways or a loaded bus may need more)
   hal::Endpoint rsi_bind{0, 49152};        // 0.0.0.0:49152 (the robot's config names this port)
   hal::Endpoint robot{};                   // required; port 0 = any source port of that address
   std::uint32_t cycle_us = 0;              // 4000 (IPO_FAST) or 12000 (IPO); 0 = the parameter set's

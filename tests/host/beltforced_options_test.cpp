@@ -45,7 +45,7 @@ TEST(BeltforcedOptions, DefaultsNeedOnlyTheRobot) {
 }
 
 TEST(BeltforcedOptions, EveryOptionBothSpellings) {
-  CHECK(parse({"--robot=10.0.0.2:6008", "--can", "vcan0", "--sensor-base-id=0x21", "--calibration-slot", "3",
+  CHECK(parse({"--robot=10.0.0.2:6008", "--can", "vcan0", "--sensor-base-id=0x21", "--calibration-slot", "3", "--sensor-timeout-ms", "20",
                "--rsi-bind", "127.0.0.1:0", "--cycle-ms", "12", "--param-file", "/tmp/p", "--sen-type", "Grind_1",
                "--rt-priority", "0", "--cpu", "1", "--no-realtime", "--watchdog", "none", "--watchdog-timeout-ms", "200",
                "--stats-interval-s", "5", "--stop-robot-on-exit", "no"},
@@ -55,6 +55,7 @@ TEST(BeltforcedOptions, EveryOptionBothSpellings) {
   STRCMP_EQUAL("vcan0", o.can_interface.c_str());
   UNSIGNED_LONGS_EQUAL(0x21, o.sensor_base_id);
   UNSIGNED_LONGS_EQUAL(3, o.calibration_slot);
+  UNSIGNED_LONGS_EQUAL(20000, o.sensor_timeout_us);
   UNSIGNED_LONGS_EQUAL(0x7F000001u, o.rsi_bind.ipv4);
   UNSIGNED_LONGS_EQUAL(12000, o.cycle_us);
   STRCMP_EQUAL("Grind_1", o.sen_type.c_str());
@@ -74,6 +75,7 @@ TEST(BeltforcedOptions, BadValuesRefusedWithTheirName) {
       {"--robot", "10.0.0.1:70000"},
       {"--robot", "10.0.0.1", "--sensor-base-id", "128"},
       {"--robot", "10.0.0.1", "--calibration-slot", "16"},
+      {"--robot", "10.0.0.1", "--sensor-timeout-ms", "0"},
       {"--robot", "10.0.0.1", "--cycle-ms", "8"},
       {"--robot", "10.0.0.1", "--rsi-bind", "0.0.0.0"},  // port required
       {"--robot", "10.0.0.1", "--rt-priority", "100"},

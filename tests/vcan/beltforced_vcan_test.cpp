@@ -16,6 +16,8 @@
 #include <string>
 #include <thread>
 
+#include "firmware/params/param_record.hpp"
+#include "hal/linux/file_param_store.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "hal/linux/udp_link.hpp"
@@ -46,7 +48,10 @@ struct SensorThread {
       emulators::AtiEmulatorConfig cfg;
       cfg.model_bus_timing = false;
       cfg.turnaround_ns = 0;  // answer as soon as the request is read: no timed wake-ups needed
-      emulators::AtiSensorEmulator emu(cfg, [](double) { return emulators::WrenchSi{0, 0, -12.0, 0, 0, 0}; });
+      // no contact: the cell approaches at a constant 0.02 mm per cycle and never presses, so the
+      // run stays inside POSCORR (a constant contact force without a plant would wind the
+      // controller up to the limits; closed-loop behaviour is tested in the host cell suites)
+      emulators::AtiSensorEmulator emu(cfg, [](double) { return emulators::WrenchSi{0, 0, 0, 0, 0, 0}; });
       const hal::MonotonicClock clock;
       pollfd pf{port.fd(), POLLIN, 0};
       while (!stop) {
@@ -60,6 +65,22 @@ struct SensorThread {
     t.join();
   }
 };
+
+// A parameter record with the time limits widened for the emulated VM, where one cycle can stall
+// for tens of milliseconds: the test is about the daemon's path, not its timing.
+void write_vm_params(const std::string& path) {
+  params::ParamSet p = params::default_param_set();
+  p.cell.force_max_age_us = 200'000;
+  p.cell.sensor_timeout_us = 500'000;
+  p.cell.rsi_missing_limit_cycles = 100;
+  p.cell.step_budget_us = 100'000;
+  p.cell.rsi_late_limit = 1000;
+  static std::array<std::uint8_t, params::kMaxRecord> rec{};
+  const std::size_t n = params::encode_record(p, 1, rec);
+  CHECK(n > 0);
+  hal::FileParamStore store(path);
+  CHECK(store.save(std::span<const std::uint8_t>(rec.data(), n)) == hal::IoResult::Ok);
+}
 
 std::uint16_t free_udp_port() {
   hal::UdpLink probe;
@@ -79,10 +100,12 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
   SensorThread sensor(ifname);
   const std::uint16_t port = free_udp_port();
   const std::string params = "/tmp/bf_vcan_params_" + std::to_string(getpid()) + ".bin";
+  write_vm_params(params);
   Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
-           "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", params,
+           "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", params, "--sensor-timeout-ms", "50",
            "--approach-on-start", "yes"});  // real-time set-up where permitted (root in the VM)
   std::string line, log;
+  CHECK_TEXT(d.wait_for("parameters from", 5000, line, log), log.c_str());  // our record was taken
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
 
