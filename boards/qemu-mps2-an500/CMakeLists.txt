@@ -30,7 +30,8 @@ bf_firmware_flags(bf_board_qemu)
 file(GLOB BF_TARGET_ONLY_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/target/*_test.cpp)
 if(EXISTS ${BF_TARGET_CPPUTEST_DIR}/lib/libCppUTest.a)
   add_executable(target_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/syscalls.cpp
-                 ${BF_FIRMWARE_TESTS} ${BF_TARGET_ONLY_TESTS} ${PROJECT_SOURCE_DIR}/hal/stm32h7/fdcan.cpp)
+                 ${BF_FIRMWARE_TESTS} ${BF_TARGET_ONLY_TESTS} ${PROJECT_SOURCE_DIR}/hal/stm32h7/fdcan.cpp
+                 ${PROJECT_SOURCE_DIR}/hal/stm32h7/flash.cpp)
   target_include_directories(target_tests PRIVATE ${BF_TARGET_CPPUTEST_DIR}/include)
   target_compile_definitions(target_tests PRIVATE CPPUTEST_USE_STD_CPP_LIB=0 CPPUTEST_USE_LONG_LONG=1)
   # The host's CppUTest (CPPUTEST_USE_STD_CPP_LIB=1) includes <new>, <memory> and <string> into every

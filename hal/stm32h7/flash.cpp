@@ -4,47 +4,50 @@
 
 namespace bf::stm32h7 {
 namespace {
-
 constexpr int kB = static_cast<int>(ParamFlash::kBank);
+// Register offsets of bank 2 from the controller's base (regs.hpp gives absolute addresses).
+constexpr std::uint32_t off(std::uint32_t abs) { return abs - flash::kBase; }
+}  // namespace
 
-bool unlock() {
-  if ((reg(flash::CR(kB)) & flash::CR_LOCK) == 0) return true;
-  reg(flash::KEYR(kB)) = flash::kKey1;
-  reg(flash::KEYR(kB)) = flash::kKey2;
-  return (reg(flash::CR(kB)) & flash::CR_LOCK) == 0;
+bool ParamFlash::unlock() const {
+  if ((r(off(flash::CR(kB))) & flash::CR_LOCK) == 0) return true;
+  r(off(flash::KEYR(kB))) = flash::kKey1;
+  r(off(flash::KEYR(kB))) = flash::kKey2;
+  return (r(off(flash::CR(kB))) & flash::CR_LOCK) == 0;
 }
 
-void lock() { reg(flash::CR(kB)) = reg(flash::CR(kB)) | flash::CR_LOCK; }
+void ParamFlash::lock() const { r(off(flash::CR(kB))) = r(off(flash::CR(kB))) | flash::CR_LOCK; }
 
 // Waits until the queued operation is done; false (flags cleared) on any error.
-bool wait_done() {
-  while ((reg(flash::SR(kB)) & (flash::SR_QW | flash::SR_BSY | flash::SR_WBNE)) != 0) {
+bool ParamFlash::wait_done() const {
+  while ((r(off(flash::SR(kB))) & (flash::SR_QW | flash::SR_BSY | flash::SR_WBNE)) != 0) {
   }
-  const std::uint32_t sr = reg(flash::SR(kB));
-  reg(flash::CCR(kB)) = sr & (flash::SR_ERRORS | flash::SR_EOP);
+  const std::uint32_t sr = r(off(flash::SR(kB)));
+  r(off(flash::CCR(kB))) = sr & (flash::SR_ERRORS | flash::SR_EOP);
   return (sr & flash::SR_ERRORS) == 0;
 }
 
 // Cortex-M7 D-cache: invalidate the lines of [addr, addr + len) (32-byte lines).
-void invalidate_dcache(std::uint32_t addr, std::uint32_t len) {
-  asm volatile("dsb" ::: "memory");
-  for (std::uint32_t a = addr & ~31u; a < addr + len; a += 32) reg(core::SCB_DCIMVAC) = a;
-  asm volatile("dsb\n isb" ::: "memory");
+void ParamFlash::invalidate_dcache(std::uintptr_t addr, std::uint32_t len) const {
+  if (!map_.dcache) return;
+  dsb();
+  for (std::uintptr_t a = addr & ~std::uintptr_t{31}; a < addr + len; a += 32)
+    reg(core::SCB_DCIMVAC) = static_cast<std::uint32_t>(a);
+  dsb();
+  isb();
 }
 
-}  // namespace
-
-std::uint32_t ParamFlash::address(std::uint8_t sector, std::uint32_t offset) {
-  return flash::kBank2 + kSectors[sector] * flash::kSectorBytes + offset;
+std::uintptr_t ParamFlash::address(std::uint8_t sector, std::uint32_t offset) const {
+  return map_.bank2 + kSectors[sector] * flash::kSectorBytes + offset;
 }
 
 bool ParamFlash::erase(std::uint8_t sector) {
   if (sector > 1 || !unlock()) return false;
-  reg(flash::CCR(kB)) = flash::SR_ERRORS | flash::SR_EOP;
-  reg(flash::CR(kB)) = flash::CR_SER | flash::CR_PSIZE_X64 | flash::cr_snb(kSectors[sector]);
-  reg(flash::CR(kB)) = reg(flash::CR(kB)) | (flash::CR_START);
+  r(off(flash::CCR(kB))) = flash::SR_ERRORS | flash::SR_EOP;
+  r(off(flash::CR(kB))) = flash::CR_SER | flash::CR_PSIZE_X64 | flash::cr_snb(kSectors[sector]);
+  r(off(flash::CR(kB))) = r(off(flash::CR(kB))) | (flash::CR_START);
   const bool ok = wait_done();
-  reg(flash::CR(kB)) = reg(flash::CR(kB)) & (~(flash::CR_SER | flash::CR_START));
+  r(off(flash::CR(kB))) = r(off(flash::CR(kB))) & (~(flash::CR_SER | flash::CR_START));
   lock();
   invalidate_dcache(address(sector, 0), flash::kSectorBytes);
   return ok;
@@ -54,9 +57,10 @@ bool ParamFlash::program(std::uint8_t sector, std::uint32_t offset, std::span<co
   if (sector > 1 || in.size() != flash::kFlashWordBytes || offset % flash::kFlashWordBytes != 0 ||
       offset + flash::kFlashWordBytes > flash::kSectorBytes || !unlock())
     return false;
-  reg(flash::CCR(kB)) = flash::SR_ERRORS | flash::SR_EOP;
-  reg(flash::CR(kB)) = flash::CR_PG | flash::CR_PSIZE_X64;
-  asm volatile("isb\n dsb" ::: "memory");
+  r(off(flash::CCR(kB))) = flash::SR_ERRORS | flash::SR_EOP;
+  r(off(flash::CR(kB))) = flash::CR_PG | flash::CR_PSIZE_X64;
+  isb();
+  dsb();
   // The 256-bit word is written as eight 32-bit stores; the flash starts programming when the
   // write buffer holds a full flash word (no FW needed).
   volatile std::uint32_t* dst = reinterpret_cast<volatile std::uint32_t*>(address(sector, offset));
@@ -65,9 +69,9 @@ bool ParamFlash::program(std::uint8_t sector, std::uint32_t offset, std::span<co
                             static_cast<std::uint32_t>(in[4 * i + 2]) << 16 | static_cast<std::uint32_t>(in[4 * i + 3]) << 24;
     dst[i] = w;
   }
-  asm volatile("dsb" ::: "memory");
+  dsb();
   const bool ok = wait_done();
-  reg(flash::CR(kB)) = reg(flash::CR(kB)) & (~flash::CR_PG);
+  r(off(flash::CR(kB))) = r(off(flash::CR(kB))) & (~flash::CR_PG);
   lock();
   invalidate_dcache(address(sector, offset), flash::kFlashWordBytes);
   return ok;

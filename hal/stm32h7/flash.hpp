@@ -19,13 +19,31 @@ class ParamFlash {
   static constexpr std::uint32_t kSectors[2] = {6, 7};  // bank 2
   static constexpr std::uint32_t kBank = 2;
 
+  // Where the flash controller's registers and bank 2's memory are, and whether to maintain the
+  // Cortex-M7 D-cache: the hardware by default; host tests pass plain memory and false.
+  struct Map {
+    std::uintptr_t regs = 0x52002000;   // RM0433 §4.9
+    std::uintptr_t bank2 = 0x08100000;
+    bool dcache = true;
+  };
+  ParamFlash() = default;
+  explicit ParamFlash(const Map& m) : map_(m) {}
+
   std::uint32_t sector_size() const { return 128 * 1024; }
   std::uint32_t program_unit() const { return 32; }
   bool erase(std::uint8_t sector);
   bool program(std::uint8_t sector, std::uint32_t offset, std::span<const std::uint8_t> in);
   bool read(std::uint8_t sector, std::uint32_t offset, std::span<std::uint8_t> out) const;
 
-  static std::uint32_t address(std::uint8_t sector, std::uint32_t offset);
+  std::uintptr_t address(std::uint8_t sector, std::uint32_t offset) const;
+
+ private:
+  volatile std::uint32_t& r(std::uint32_t off) const { return *reinterpret_cast<volatile std::uint32_t*>(map_.regs + off); }
+  bool unlock() const;
+  void lock() const;
+  bool wait_done() const;
+  void invalidate_dcache(std::uintptr_t addr, std::uint32_t len) const;
+  Map map_{};
 };
 
 }  // namespace bf::stm32h7

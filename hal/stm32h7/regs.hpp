@@ -14,6 +14,23 @@ inline void read_back(std::uint32_t addr) {
   const std::uint32_t v = reg(addr);
   (void)v;
 }
+// Memory barriers (ARMv7-M A3.8.3): DSB completes outstanding memory accesses, ISB flushes the
+// pipeline. Compiler barriers only when this code is built for the host (driver logic tests).
+inline void dsb() {
+#if defined(__ARM_ARCH)
+  asm volatile("dsb" ::: "memory");
+#else
+  asm volatile("" ::: "memory");
+#endif
+}
+inline void isb() {
+#if defined(__ARM_ARCH)
+  asm volatile("isb" ::: "memory");
+#else
+  asm volatile("" ::: "memory");
+#endif
+}
+
 // Busy-waits about n core cycles (not for timing anything precise).
 inline void spin(std::uint32_t n) {
   for (std::uint32_t i = 0; i < n; ++i) asm volatile("nop");

@@ -1,12 +1,12 @@
 # tests/target: suites that run on BOTH the host and the Cortex-M7 target with the same expected
-# values (golden vectors, the FDCAN driver on fake registers). Built here as bin/golden_tests for the host; boards/qemu-mps2-an500
+# values (golden vectors, the FDCAN and flash drivers on fake registers). Built here as bin/golden_tests for the host; boards/qemu-mps2-an500
 # links the same *_test.cpp files into its on-target image. heap_guard/ holds the link-failure
 # probes of the qemu board (not built here).
 file(GLOB BF_GOLDEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 if(BF_GOLDEN_TESTS)
-  # hal/stm32h7/fdcan.cpp: its driver-logic test runs against plain memory (fdcan_driver_test.cpp).
+  # hal/stm32h7/{fdcan,flash}.cpp: their logic tests run against plain memory.
   add_executable(golden_tests ${PROJECT_SOURCE_DIR}/tests/cpputest_main.cpp ${BF_GOLDEN_TESTS}
-                 ${PROJECT_SOURCE_DIR}/hal/stm32h7/fdcan.cpp)
+                 ${PROJECT_SOURCE_DIR}/hal/stm32h7/fdcan.cpp ${PROJECT_SOURCE_DIR}/hal/stm32h7/flash.cpp)
   target_link_libraries(golden_tests PRIVATE bf_firmware PkgConfig::CPPUTEST)
   bf_host_flags(golden_tests)
   add_test(NAME golden_tests COMMAND golden_tests -c)
