@@ -35,6 +35,9 @@ mount -t proc proc /newroot/proc; mount -t sysfs sys /newroot/sys; mount -o bind
 mount -t tmpfs tmp /newroot/tmp; mount -t tmpfs run /newroot/run
 mkdir -p /newroot/dev/shm /newroot/run/ctl; mount -t tmpfs shm /newroot/dev/shm; mount -o bind /ctl /newroot/run/ctl
 WORK=$(cat /ctl/workdir)
+# A work directory under /tmp or /run (CI clones land anywhere) lies inside the fresh tmpfs just
+# mounted: make its mount point there; elsewhere it must exist in the host root.
+case "$WORK" in /tmp/*|/run/*) mkdir -p "/newroot$WORK" ;; esac
 [ -d "/newroot$WORK" ] && mount -t 9p -o $O work "/newroot$WORK" || report 95
 echo "host root + $WORK mounted at guest uptime $(cut -d' ' -f1 /proc/uptime) s"
 chroot /newroot /usr/bin/env -i HOME=/root TERM=dumb PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin \
