@@ -5,6 +5,7 @@
 // commands to the cell, deferred resets, node-ID change.
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 
 #include "firmware/params/param_node.hpp"
