@@ -18,6 +18,10 @@ namespace bf::linuxrt {
 
 namespace {
 constexpr std::uint64_t kNewSessionAfterNs = 1'000'000'000;  // robot silent 1 s: RSI_OFF / RSI_ON
+// How long a safe stop waits for the robot's next packet. Waiting moves nothing (no packet, no
+// correction), so it can be generous: a jittery network or a 12 ms cycle must not lose the
+// final zero reply. Well inside the unit's TimeoutStopSec.
+constexpr std::uint64_t kStopGraceNs = 250'000'000;
 
 const char* fault_name(Fault f) {
   const FaultInfo* i = fault_info(f);
@@ -204,7 +208,7 @@ void Daemon::on_signals() {
       print_status();
     } else if (!stopping_) {
       stopping_ = true;
-      stop_deadline_ns_ = clock_.now_ns() + 2u * std::uint64_t{params_.cell.cycle_us} * 1000u;
+      stop_deadline_ns_ = clock_.now_ns() + kStopGraceNs;
       std::printf("beltforced: %s: safe stop (zero correction on the next packet, then exit)\n", strsignal(static_cast<int>(si.ssi_signo)));
       std::fflush(stdout);
     }

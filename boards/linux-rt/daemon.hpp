@@ -7,7 +7,7 @@
 //   a signalfd                            -> SIGTERM/SIGINT safe stop, SIGUSR1 statistics
 // Nothing on this path allocates after start-up (ports, driver, link and cell are fixed size).
 //
-// Safe stop: on SIGTERM/SIGINT the next robot packet (if one comes within two cycles) is answered
+// Safe stop: on SIGTERM/SIGINT the next robot packet (if one comes within 250 ms) is answered
 // with a zero correction (and <Stop>1</Stop> unless disabled), then the daemon exits 0; it exits
 // without a reply when the robot is silent.
 #pragma once

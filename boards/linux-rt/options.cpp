@@ -211,7 +211,7 @@ dual fuzzy PID contact-force control. Every option can also be given in a config
                              PLC command (commissioning and tests; default no)
   --help, --version
 
-Signals: SIGTERM/SIGINT stop safely (zero correction, then exit 0); SIGUSR1 prints the loop
+Signals: SIGTERM/SIGINT stop safely (zero correction on the next packet, then exit 0); SIGUSR1 prints the loop
 latency histogram and counters. Exit codes: 0 clean stop, 1 start-up failure, 2 bad arguments.
 )";
 }

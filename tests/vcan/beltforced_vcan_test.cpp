@@ -128,6 +128,8 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
   CHECK(c.replies_ok > 0);
   CHECK_TEXT(sum.stop == emu::StopReason::Completed || sum.stop == emu::StopReason::StopRequested, log.c_str());
 
+  // the last packet may still be in the daemon's socket (a late reply): let it drain first
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   CHECK(d.signal(SIGUSR1));
   CHECK_TEXT(d.wait_for("loop: cycles=", 3000, line, log), log.c_str());
   CHECK_TEXT(d.wait_for("rsi: datagrams=", 3000, line, log), log.c_str());
@@ -206,7 +208,7 @@ TEST(BeltforcedOverVcan, ForeignSenderIsNeverAnswered) {
   CHECK(d.signal(SIGUSR1));
   CHECK_TEXT(d.wait_for("wrong_peer=5", 3000, line, log), log.c_str());
   CHECK(d.signal(SIGTERM));
-  LONGS_EQUAL(0, d.wait());  // silent robot: exits after two cycles without a reply
+  LONGS_EQUAL(0, d.wait());  // silent robot: exits after the 250 ms grace without a reply
 }
 
 TEST(BeltforcedOverVcan, CanopenNodeSharesTheBusWithTheSensor) {
