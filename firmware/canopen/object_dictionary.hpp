@@ -17,6 +17,7 @@ struct ObjectInfo {
   std::uint32_t size = 0;     // bytes of the current value (strings: current length)
   bool readable = false;
   bool writable = false;
+  std::uint32_t max_write = 0;  // > 0: variable-length object (string), downloads of 1..max_write bytes
 };
 
 template <class T>
@@ -25,7 +26,8 @@ concept ObjectDictionary = requires(T& od, std::uint16_t index, std::uint8_t sub
   { od.info(index, sub) } -> std::same_as<ObjectInfo>;
   // out.size() == info().size; fills it.
   { od.read(index, sub, out) } -> std::same_as<Abort>;
-  // in.size() == info().size (the server checked it); validates, then applies or refuses entirely.
+  // in.size() == info().size, or 1..max_write for a variable-length object (the server checked it);
+  // validates, then applies or refuses entirely.
   { od.write(index, sub, in) } -> std::same_as<Abort>;
 };
 

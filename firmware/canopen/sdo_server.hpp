@@ -64,6 +64,7 @@ class SdoServer {
   std::uint8_t toggle_ = 0;     // expected toggle of the next segment (0 or 1)
   std::uint32_t size_ = 0;      // download: object size; upload: bytes to send
   std::uint32_t pos_ = 0;       // bytes transferred so far
+  bool variable_ = false;       // download of a variable-length object without a size
   std::uint64_t last_ns_ = 0;   // time of the last request of the transfer in progress
   std::uint32_t aborts_ = 0;
   Abort last_abort_ = Abort::None;
@@ -98,6 +99,7 @@ bool SdoServer::handle(const hal::CanFrame& rx, Od& od, std::uint64_t now_ns, ha
 template <ObjectDictionary Od>
 bool SdoServer::initiate_download(const hal::CanFrame& rx, Od& od, hal::CanFrame& tx) {
   state_ = State::Idle;  // a new initiate ends any earlier transfer
+  variable_ = false;
   const std::uint16_t index = static_cast<std::uint16_t>(rx.data[1] | (rx.data[2] << 8));
   const std::uint8_t sub = rx.data[3];
   const bool expedited = (rx.data[0] & 0x02) != 0;
@@ -105,25 +107,31 @@ bool SdoServer::initiate_download(const hal::CanFrame& rx, Od& od, hal::CanFrame
   const ObjectInfo info = od.info(index, sub);
   if (info.abort != Abort::None) return abort(tx, index, sub, info.abort);
   if (!info.writable) return abort(tx, index, sub, Abort::ReadOnly);
+  const bool variable = info.max_write > 0;
+  const std::uint32_t limit = variable ? info.max_write : info.size;
   if (expedited) {
     // e=1, s=0: "unspecified number of bytes": take the object's own size (at most 4).
-    const std::uint32_t n = sized ? 4u - ((rx.data[0] >> 2) & 0x03u) : (info.size <= 4 ? info.size : 4u);
-    if (n > info.size) return abort(tx, index, sub, Abort::LengthTooHigh);
-    if (n < info.size) return abort(tx, index, sub, Abort::LengthTooLow);
+    const std::uint32_t n = sized ? 4u - ((rx.data[0] >> 2) & 0x03u) : (limit <= 4 ? limit : 4u);
+    if (n > limit) return abort(tx, index, sub, Abort::LengthTooHigh);
+    if (n < limit && !variable) return abort(tx, index, sub, Abort::LengthTooLow);
     const Abort a = od.write(index, sub, std::span<const std::uint8_t>(rx.data.data() + 4, n));
     if (a != Abort::None) return abort(tx, index, sub, a);
     return reply(tx, 0x60, index, sub, 0);
   }
+  std::uint32_t expect = limit;
   if (sized) {
     const std::uint32_t n = get_le(std::span<const std::uint8_t>(rx.data.data() + 4, 4));
-    if (n > info.size) return abort(tx, index, sub, Abort::LengthTooHigh);
-    if (n < info.size) return abort(tx, index, sub, Abort::LengthTooLow);
+    if (n > limit) return abort(tx, index, sub, Abort::LengthTooHigh);
+    if (n < limit && !variable) return abort(tx, index, sub, Abort::LengthTooLow);
+    if (n == 0) return abort(tx, index, sub, Abort::LengthTooLow);
+    expect = n;
   }
-  if (info.size > kBuffer) return abort(tx, index, sub, Abort::OutOfMemory);
+  if (limit > kBuffer) return abort(tx, index, sub, Abort::OutOfMemory);
   state_ = State::Download;
   index_ = index;
   sub_ = sub;
-  size_ = info.size;
+  size_ = expect;
+  variable_ = variable && !sized;  // unsized variable download: any length 1..limit at the last segment
   pos_ = 0;
   toggle_ = 0;
   return reply(tx, 0x60, index, sub, 0);
@@ -151,8 +159,8 @@ bool SdoServer::download_segment(const hal::CanFrame& rx, Od& od, hal::CanFrame&
   toggle_ ^= 1u;
   if (last) {
     state_ = State::Idle;
-    if (pos_ != size_) return abort(tx, index_, sub_, Abort::LengthTooLow);
-    const Abort a = od.write(index_, sub_, std::span<const std::uint8_t>(buf_.data(), size_));
+    if (pos_ != size_ && !(variable_ && pos_ > 0)) return abort(tx, index_, sub_, Abort::LengthTooLow);
+    const Abort a = od.write(index_, sub_, std::span<const std::uint8_t>(buf_.data(), pos_));
     if (a != Abort::None) return abort(tx, index_, sub_, a);
   }
   tx = hal::CanFrame{};

@@ -27,8 +27,14 @@ void encode_value(PType t, std::int64_t v, std::span<std::uint8_t> out) {
 }
 
 Abort read_config(const ParamSet& p, const ParamDef& row, std::uint8_t element, std::span<std::uint8_t> out) {
-  if (row.source != Source::Config || row.get == nullptr) return Abort::General;
+  if (row.source != Source::Config) return Abort::General;
   if (row.access == Access::Wo) return Abort::WriteOnly;
+  if (row.type == PType::Str) {
+    const std::string_view v = row.sget(p);
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = k < v.size() ? static_cast<std::uint8_t>(v[k]) : 0;
+    return Abort::None;
+  }
+  if (row.get == nullptr) return Abort::General;
   encode_value(row.type, row.get(p, element), out);
   return Abort::None;
 }
@@ -50,8 +56,22 @@ WriteResult write_config_value(ParamSet& active, ParamSet& scratch, const ParamD
   return {};
 }
 
+WriteResult write_config_string(ParamSet& active, ParamSet& scratch, const ParamDef& row, std::string_view v) {
+  if (row.source != Source::Config || row.sset == nullptr) return {Abort::ReadOnly, Fault::InvalidParameter};
+  if (v.size() > static_cast<std::size_t>(row.max)) return {Abort::LengthTooHigh, Fault::InvalidParameter};
+  if (v.size() < static_cast<std::size_t>(row.min)) return {Abort::LengthTooLow, Fault::InvalidParameter};
+  scratch = active;
+  if (row.sset(scratch, v) != Check::Ok) return {Abort::InvalidValue, Fault::InvalidParameter};
+  const Fault f = validate(scratch);
+  if (f != Fault::None) return {Abort::ParamIncompatible, f};
+  active = scratch;
+  return {};
+}
+
 WriteResult write_config(ParamSet& active, ParamSet& scratch, const ParamDef& row, std::uint8_t element,
                          std::span<const std::uint8_t> in) {
+  if (row.type == PType::Str)
+    return write_config_string(active, scratch, row, std::string_view(reinterpret_cast<const char*>(in.data()), in.size()));
   if (in.size() != type_size(row.type)) return {Abort::TypeLength, Fault::InvalidParameter};
   return write_config_value(active, scratch, row, element, decode_value(row.type, in));
 }

@@ -30,6 +30,9 @@ struct WriteResult {
 WriteResult write_config(ParamSet& active, ParamSet& scratch, const ParamDef& row, std::uint8_t element,
                          std::span<const std::uint8_t> in);
 
+// A string row (PType::Str): length within [min, max] characters, then the setter and the cross-check.
+WriteResult write_config_string(ParamSet& active, ParamSet& scratch, const ParamDef& row, std::string_view v);
+
 // The same, from a value already decoded (store loading, host-side editing).
 WriteResult write_config_value(ParamSet& active, ParamSet& scratch, const ParamDef& row, std::uint8_t element,
                                std::int64_t v);

@@ -180,6 +180,9 @@ class ParamNode {
     if (sub == 0 && implicit_sub0(index)) return {canopen::Abort::None, 1, true, false};
     const ParamDef* row = find_row(index, sub);
     if (row == nullptr) return {index_exists(index) ? canopen::Abort::NoSubIndex : canopen::Abort::NoObject};
+    if (row->type == PType::Str && row->source == Source::Config)
+      return {canopen::Abort::None, static_cast<std::uint32_t>(row->sget(active_).size()), true, row->access != Access::Ro,
+              static_cast<std::uint32_t>(row->max)};
     const auto size = row->type == PType::Str ? static_cast<std::uint32_t>(row->device_default.size()) : type_size(row->type);
     return {canopen::Abort::None, size, row->access != Access::Wo, row->access != Access::Ro};
   }

@@ -43,6 +43,18 @@ std::size_t encode_record(const ParamSet& p, std::uint32_t seq, std::span<std::u
   std::size_t at = kRecordHeader;
   for (const auto& r : kParamTable) {
     if (r.source != Source::Config) continue;
+    if (r.type == PType::Str) {
+      // A string: consecutive entries at the same address, 4 characters each, zero-padded.
+      const std::string_view v = r.sget(p);
+      for (unsigned c = 0; c < stored_entries(r); ++c) {
+        put(out, at, 2, r.index);
+        out[at + 2] = r.sub;
+        out[at + 3] = static_cast<std::uint8_t>(r.type);
+        for (unsigned k = 0; k < 4; ++k) out[at + 4 + k] = 4 * c + k < v.size() ? static_cast<std::uint8_t>(v[4 * c + k]) : 0;
+        at += kEntryV2;
+      }
+      continue;
+    }
     const unsigned n = r.count == 0 ? 1u : r.count;
     for (unsigned e = 0; e < n; ++e) {
       put(out, at, 2, r.index);
@@ -75,11 +87,34 @@ LoadResult decode_record(std::span<const std::uint8_t> rec, ParamSet& out) {
   }
   // Entries go straight into `out` (setters only, no per-entry cross-check: a stored set passes
   // through inconsistent intermediate states); the whole set is validated at the end.
+  // A string arrives as consecutive 4-character entries; it is set once its last entry is in.
+  char text[64];
+  std::size_t text_len = 0;
+  std::uint16_t text_entries = 0;
+  const ParamDef* text_row = nullptr;
+  auto flush_text = [&]() {
+    if (text_row == nullptr) return;
+    const bool ok = text_len >= static_cast<std::size_t>(text_row->min) && text_len <= static_cast<std::size_t>(text_row->max) &&
+                    text_row->sset(out, std::string_view(text, text_len)) == Check::Ok;
+    (ok ? res.applied : res.skipped) = static_cast<std::uint16_t>((ok ? res.applied : res.skipped) + text_entries);
+    text_row = nullptr;
+    text_len = 0;
+    text_entries = 0;
+  };
   for (std::size_t at = kRecordHeader; at < kRecordHeader + fr.length; at += entry) {
     const auto index = static_cast<std::uint16_t>(le(rec, at, 2));
     const std::uint8_t sub = rec[at + 2];
     std::uint8_t element = 0;
     const ParamDef* row = find_row(index, sub, &element);
+    if (row != text_row) flush_text();
+    if (row != nullptr && row->source == Source::Config && row->type == PType::Str && entry == kEntryV2 &&
+        rec[at + 3] == static_cast<std::uint8_t>(PType::Str)) {
+      text_row = row;
+      ++text_entries;
+      for (std::size_t k = 0; k < 4; ++k)
+        if (rec[at + 4 + k] != 0 && text_len < sizeof text) text[text_len++] = static_cast<char>(rec[at + 4 + k]);
+      continue;
+    }
     if (row == nullptr || row->source != Source::Config || row->set == nullptr) {
       ++res.skipped;
       continue;
@@ -103,6 +138,7 @@ LoadResult decode_record(std::span<const std::uint8_t> rec, ParamSet& out) {
     }
     ++res.applied;
   }
+  flush_text();
   if (validate(out) != Fault::None) {
     out = default_param_set();
     res.status = RecordStatus::BadContent;

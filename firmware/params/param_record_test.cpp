@@ -2,6 +2,7 @@
 // entries, and the layout 1 -> 2 migration.
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "firmware/params/crc32.hpp"
 #include "firmware/params/param_record.hpp"
@@ -36,6 +37,7 @@ TEST(ParamRecord, RoundTrip) {
   g_set.cell.f_ref_n = fx::q16::lit(12.5);
   g_set.cell.pid.dkd.rules[2][5] = control::PB;
   g_set.canopen.heartbeat_ms = 250;
+  CHECK_TRUE(g_set.cell.rsi.sen_type.set("Belt-Cell_07"));
   const std::size_t n = encode_record(g_set, 41, g_rec);
   CHECK(n > 0);
   LONGS_EQUAL(kRecordHeader + stored_value_count() * kEntryV2 + 4, n);
@@ -48,6 +50,7 @@ TEST(ParamRecord, RoundTrip) {
   LONGS_EQUAL(fx::q16::lit(12.5).raw(), g_out.cell.f_ref_n.raw());
   LONGS_EQUAL(control::PB, g_out.cell.pid.dkd.rules[2][5]);
   LONGS_EQUAL(250, g_out.canopen.heartbeat_ms);
+  STRCMP_EQUAL("Belt-Cell_07", std::string(g_out.cell.rsi.sen_type.view()).c_str());
 }
 
 TEST(ParamRecord, FramingFailuresGiveDefaults) {

@@ -42,10 +42,19 @@ struct ParamDef {
   bool live;           // may be written while the cell is correcting (APPROACH, FORCE, RETRACT)
   std::int64_t min, max;  // accepted range in stored units (Q16: raw, i.e. value * 65536)
   std::string_view name, unit, description;
-  Getter get;          // Config rows only
-  Setter set;          // Config rows with write access only
+  Getter get;          // Config rows only (not strings)
+  Setter set;          // Config rows with write access only (not strings)
   std::string_view device_default{};  // Device rows: EDS DefaultValue (may use $NODEID)
+  // Config strings (PType::Str, at most `max` characters): the text and its setter.
+  std::string_view (*sget)(const ParamSet& p) = nullptr;
+  Check (*sset)(ParamSet& p, std::string_view v) = nullptr;
 };
+
+// Stored entries of a row: one per value; a string takes one per 4 characters (record layout 2).
+constexpr unsigned stored_entries(const ParamDef& r) {
+  if (r.type == PType::Str) return static_cast<unsigned>((r.max + 3) / 4);
+  return r.count == 0 ? 1u : r.count;
+}
 
 namespace detail {
 constexpr std::int64_t q(long double v) { return static_cast<std::int64_t>(v * 65536.0L + (v >= 0 ? 0.5L : -0.5L)); }
@@ -335,6 +344,11 @@ inline constexpr ParamDef kParamRows[] = {
    "the robot's source UDP port, 0 = any", BF_INT(p.cell.rsi.robot.port, std::uint16_t)},
   {0x2502, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "rsi.send_ak", "",
    "also send <AK> (the robot's RECEIVE section has AK.A1..A6)", BF_INT(p.cell.rsi.send_ak, bool)},
+  {0x2503, 0, 0, PType::Str, Access::Rw, Source::Config, false, 1, 31, "rsi.sen_type", "",
+   "SENTYPE of the robot's RSI config (the <Sen Type=...> of every reply): 1-31 letters, digits, '_' or '-'",
+   nullptr, nullptr, "",
+   [](const ParamSet& p) -> std::string_view { return p.cell.rsi.sen_type.view(); },
+   [](ParamSet& p, std::string_view v) -> Check { return p.cell.rsi.sen_type.set(v) ? Check::Ok : Check::Invalid; }},
 
   // ---- this node ----
   {0x2F00, 0, 0, PType::U8, Access::Rw, Source::Config, false, 1, 127, "canopen.node_id", "",
@@ -419,7 +433,7 @@ constexpr bool implicit_sub0(std::uint16_t index) {
 constexpr std::size_t stored_value_count() {
   std::size_t n = 0;
   for (const auto& r : kParamTable)
-    if (r.source == Source::Config) n += r.count == 0 ? 1u : r.count;
+    if (r.source == Source::Config) n += stored_entries(r);
   return n;
 }
 
@@ -435,7 +449,10 @@ constexpr bool table_consistent() {
       const unsigned prev_last = prev.sub + (prev.count == 0 ? 0u : prev.count - 1u);
       if (prev.index > r.index || (prev.index == r.index && prev_last >= r.sub)) return false;
     }
-    if (r.source == Source::Config) {
+    if (r.source == Source::Config && r.type == PType::Str) {
+      const std::string_view v = r.sget(d);
+      if (v.size() < static_cast<std::size_t>(r.min) || v.size() > static_cast<std::size_t>(r.max)) return false;
+    } else if (r.source == Source::Config) {
       // (No `r.get == nullptr` test here: GCC's -fsanitize=undefined makes comparing a lambda's
       // function pointer non-constant. Calling a null getter below fails the build just as well;
       // the setters are checked at run time in param_table_test.cpp.)

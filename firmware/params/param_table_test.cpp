@@ -2,6 +2,7 @@
 // config objects, every row reads back what it writes, names are unique, the default set passes
 // the cross-field rules, and the access helpers refuse with the right abort code.
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 #include "firmware/control/defaults.hpp"
@@ -61,7 +62,9 @@ TEST(ParamTable, NamesUniqueAndRowsAddressable) {
   for (std::size_t a = 0; a < kParamTable.size(); ++a) {
     for (std::size_t b = a + 1; b < kParamTable.size(); ++b) CHECK_FALSE(kParamTable[a].name == kParamTable[b].name);
     const auto& r = kParamTable[a];
-    if (r.source == Source::Config) {
+    if (r.source == Source::Config && r.type == PType::Str) {
+      CHECK_TEXT(r.sget != nullptr && (r.access == Access::Ro || r.sset != nullptr), r.name.data());
+    } else if (r.source == Source::Config) {
       CHECK_TEXT(r.get != nullptr, r.name.data());
       CHECK_TEXT(r.access == Access::Ro || r.set != nullptr, r.name.data());
     } else {
@@ -86,7 +89,7 @@ TEST(ParamTable, NamesUniqueAndRowsAddressable) {
 // what a successful write stored (round trip through the wire encoding too).
 TEST(ParamTable, EveryConfigRowRoundTrips) {
   for (const auto& r : kParamTable) {
-    if (r.source != Source::Config) continue;
+    if (r.source != Source::Config || r.type == PType::Str) continue;
     const unsigned n = r.count == 0 ? 1u : r.count;
     for (unsigned e = 0; e < n; ++e) {
       const auto el = static_cast<std::uint8_t>(e);
@@ -168,6 +171,25 @@ TEST(ParamTable, SensorIdsMustNotCollideWithThisNode) {
   CHECK_FALSE(sensor_ids_clear(0x61, 0x10));  // 0x610 SDO rx
   CHECK_FALSE(sensor_ids_clear(0x09, 0x10));  // 0x090 EMCY
   CHECK_FALSE(sensor_ids_clear(0x08, 0x10));  // 0x080 SYNC
+}
+
+// The RSI SENTYPE string: any length 1..31 of letters, digits, '_', '-'; the bytes written are the text.
+TEST(ParamTable, StringEntry) {
+  const ParamDef* r = find_row(0x2503, 0);
+  CHECK(r != nullptr);
+  STRCMP_EQUAL("ImFree", std::string(r->sget(g_active)).c_str());
+  const std::uint8_t good[] = {'B', 'e', 'l', 't', '_', '2'};
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(write_config(g_active, g_scratch, *r, 0, good).abort));
+  STRCMP_EQUAL("Belt_2", std::string(g_active.cell.rsi.sen_type.view()).c_str());
+  const std::uint8_t bad[] = {'B', 'a', 'd', ' ', 'x'};
+  UNSIGNED_LONGS_EQUAL(0x06090030, static_cast<std::uint32_t>(write_config(g_active, g_scratch, *r, 0, bad).abort));
+  std::uint8_t too_long[32];
+  for (auto& c : too_long) c = 'a';
+  UNSIGNED_LONGS_EQUAL(0x06070012, static_cast<std::uint32_t>(write_config(g_active, g_scratch, *r, 0, too_long).abort));
+  STRCMP_EQUAL("Belt_2", std::string(g_active.cell.rsi.sen_type.view()).c_str());
+  std::uint8_t out[6] = {};
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(read_config(g_active, *r, 0, out)));
+  LONGS_EQUAL('_', out[4]);
 }
 
 TEST(ParamTable, CycleSetsControllerPeriodsToo) {

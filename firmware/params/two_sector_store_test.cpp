@@ -104,6 +104,10 @@ bool same(const ParamSet& x, const ParamSet& y) {
   // Compare through the table: every stored value.
   for (const auto& r : kParamTable) {
     if (r.source != Source::Config) continue;
+    if (r.type == PType::Str) {
+      if (r.sget(x) != r.sget(y)) return false;
+      continue;
+    }
     const unsigned n = r.count == 0 ? 1u : r.count;
     for (unsigned e = 0; e < n; ++e)
       if (r.get(x, static_cast<std::uint8_t>(e)) != r.get(y, static_cast<std::uint8_t>(e))) return false;
@@ -123,6 +127,7 @@ TEST_GROUP(TwoSectorStore) {
     g_b.cell.f_ref_n = fx::q16::lit(22.0);
     g_b.cell.pid.dkp.rules[0][0] = control::PM;
     g_b.canopen.heartbeat_ms = 100;
+    (void)g_b.cell.rsi.sen_type.set("CellB");
   }
 };
 

@@ -139,7 +139,8 @@ int do_list(Session& s, const std::string& prefix) {
         }
       }
     } else if (e.row != nullptr && e.row->type == PType::Str) {
-      value = std::string(e.row->device_default);
+      static const ParamSet d = default_param_set();
+      value = e.row->source == Source::Config ? std::string(e.row->sget(d)) : std::string(e.row->device_default);
     } else if (has_numeric_default(e)) {
       value = format_with_unit(e, default_value(e, static_cast<std::uint8_t>(CanopenConfig{}.node_id)));
     } else {
@@ -268,7 +269,8 @@ int do_action(Session& s, const std::vector<std::string>& a) {
       return 0;
     }
     const Entry& e = resolve(arg(1));
-    s.write(e, parse_value(e, arg(2)));
+    if (entry_type(e) == PType::Str) s.sdo().download(e.index, e.sub, std::vector<std::uint8_t>(arg(2).begin(), arg(2).end()));
+    else s.write(e, parse_value(e, arg(2)));
     std::printf("%s = %s\n", e.name.c_str(), s.read_text(e).c_str());
     return 0;
   }

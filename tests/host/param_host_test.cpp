@@ -152,7 +152,9 @@ TEST(ParamEds, DescribesEveryEntry) {
     std::snprintf(dt, sizeof dt, "0x%04X", cia_type_code(e.row->type));
     STRCMP_EQUAL(dt, s.at("DataType").c_str());
     STRCMP_EQUAL(std::string(access_name(e.row->access)).c_str(), s.at("AccessType").c_str());
-    if (e.row->source == Source::Config) {
+    if (e.row->source == Source::Config && e.row->type == PType::Str) {
+      STRCMP_EQUAL("ImFree", s.at("DefaultValue").c_str());
+    } else if (e.row->source == Source::Config) {
       const std::int64_t d = std::stoll(s.at("DefaultValue"), nullptr, 0);
       LONGS_EQUAL(default_value(e, 0x10), d);
       if (e.row->type != PType::Bool) {
@@ -248,6 +250,9 @@ TEST(ParamCli, PrintsValuesAndAbortMeanings) {
   out = run_cmd(bin + " param --sim set fc1.e.points -9,-6,-3,0,3,6,9 then get fc1.e.points", &st);
   LONGS_EQUAL(0, st);
   CHECK_TEXT(out.find("fc1.e.points = -9, -6, -3, 0, 3, 6, 9 N") != std::string::npos, out.c_str());
+  out = run_cmd(bin + " param --sim set rsi.sen_type Cell_7b then get rsi.sen_type", &st);  // segmented download
+  LONGS_EQUAL(0, st);
+  CHECK_TEXT(out.find("rsi.sen_type = Cell_7b") != std::string::npos, out.c_str());
   out = run_cmd(bin + " param get control.kp0", &st);  // no node given
   LONGS_EQUAL(1, st);
   out = run_cmd(bin + " param --sim bogus", &st);

@@ -35,6 +35,10 @@ std::vector<std::pair<std::uint16_t, std::vector<const ParamDef*>>> objects() {
 
 std::string eds_default(const ParamDef& r, std::uint8_t element) {
   if (r.source == Source::Device) return std::string(r.device_default);
+  if (r.type == PType::Str) {
+    static const ParamSet d = default_param_set();
+    return std::string(r.sget(d));
+  }
   Entry e;
   e.index = r.index;
   e.row = &r;
@@ -217,7 +221,8 @@ std::string export_markdown() {
       }
       std::string def;
       if (r.type == PType::Str) {
-        def = std::string(r.device_default);
+        static const ParamSet d = default_param_set();
+        def = r.source == Source::Config ? std::string(r.sget(d)) : std::string(r.device_default);
       } else if (!has_numeric_default(e)) {
         def = std::string(r.device_default);
       } else if (r.count == 0) {
@@ -230,7 +235,9 @@ std::string export_markdown() {
         }
       }
       std::string range;
-      if (r.type != PType::Str && !(r.access == Access::Ro && r.source == Source::Device)) {
+      if (r.type == PType::Str && r.source == Source::Config) {
+        range = std::to_string(r.min) + " .. " + std::to_string(r.max) + " characters";
+      } else if (r.type != PType::Str && !(r.access == Access::Ro && r.source == Source::Device)) {
         e.element = 0;
         range = format_value(e, r.min) + " .. " + format_value(e, r.max);
       }
