@@ -27,6 +27,11 @@ bash scripts/setup.sh || { echo "setup failed"; echo "steps: 0 passed, 1 failed"
 step "host build + tests" preset host
 step "sanitize build + tests (ASan, UBSan)" preset sanitize
 step "cortex-m7 build (portable core, -Werror)" preset cortex-m7 build-only
+release_cost() {  # exact x86 instruction cost of one full controller step, -O2, budget 1000
+  cmake --preset release >/dev/null && cmake --build --preset release -j "$JOBS" --target beltforce &&
+    scripts/callgrind-step.sh build/release worst 1000
+}
+step "x86 instructions per controller step (release, callgrind, <= 1000)" release_cost
 [ -x scripts/check-generated.sh ] && step "generated docs/EDS match the parameter table" scripts/check-generated.sh
 [ -x tests/vm/run-vcan-suites.sh ] && step "vcan suites in VM (Debian kernel)" tests/vm/run-vcan-suites.sh amd64
 [ -x tests/vm/run-vcan-suites.sh ] && step "vcan suites in VM (PREEMPT_RT kernel)" tests/vm/run-vcan-suites.sh rt-amd64
