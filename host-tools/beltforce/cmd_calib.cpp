@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "firmware/fixed/trig.hpp"
 #include "host-tools/beltforce/command.hpp"
 #include "host-tools/lib/calib/calib_csv.hpp"
 #include "host-tools/lib/calib/fixed_check.hpp"
@@ -42,7 +43,8 @@ void print_usage() {
       "parameters of docs/gravity-compensation.md: poses uniform in A +-180, B +-75, C +-180 deg unless\n"
       "narrowed by the --*-range options; torque noise default SIGMA_N * 10/290 m (Mini45 SI-290-10).\n"
       "--fixed-check compares the firmware's fixed-point compensation with the double model on N random\n"
-      "poses and tools (noise-free sensor plus a known contact wrench) and prints the largest errors.\n"
+      "poses and tools (noise-free sensor plus a known contact wrench) and prints the largest errors,\n"
+      "and sincos_deg against std::sin/cos at every Q15.16 angle of a turn.\n"
       "CSV format: docs/calibration-csv.md.\n");
 }
 
@@ -183,6 +185,8 @@ int run_calib_cmd(const bf::cli::Args& args) {
         "  max |force - true contact| %.3g N (includes Q15.16 rounding of inputs)\n",
         c.poses, static_cast<unsigned long long>(sim.seed), c.max_force_err_n, c.max_torque_err_nm,
         c.max_contact_err_n);
+    std::printf("sincos_deg: max |error| over all %d Q15.16 angles of a turn: %.3g (stated bound %.3g)\n", 360 << 16,
+                trig_max_error_exhaustive(), bf::fx::kTrigMaxError);
     return 0;
   }
   if (simulate == !csv.empty()) {

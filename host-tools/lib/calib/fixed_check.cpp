@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include "firmware/fixed/trig.hpp"
+
 namespace bf::calib {
 
 FixedCheck check_fixed_against_double(int poses, std::uint64_t seed) {
@@ -71,6 +73,17 @@ FixedCheck check_fixed_against_double(int poses, std::uint64_t seed) {
     }
   }
   return out;
+}
+
+double trig_max_error_exhaustive() {
+  double worst = 0;
+  for (std::int32_t raw = 0; raw < (360 << 16); ++raw) {
+    const fx::SinCos sc = fx::sincos_deg(q16::from_raw(raw));
+    const double x = raw / 65536.0 * M_PI / 180.0;
+    worst = std::max(worst, std::fabs(sc.sin.to_double() - std::sin(x)));
+    worst = std::max(worst, std::fabs(sc.cos.to_double() - std::cos(x)));
+  }
+  return worst;
 }
 
 }  // namespace bf::calib

@@ -21,4 +21,8 @@ struct FixedCheck {
 // +-3 N*m in the belt frame). Deterministic for a seed.
 FixedCheck check_fixed_against_double(int poses, std::uint64_t seed);
 
+// fx::sincos_deg against std::sin/std::cos at every Q15.16 angle of one turn [0, 360) deg: the
+// wrap is exact, so this is the maximum error over every possible input. Returns max |error|.
+double trig_max_error_exhaustive();
+
 }  // namespace bf::calib
