@@ -12,7 +12,8 @@
 // by constants. Error budget: table entries round to half an LSB (4.7e-10), the products and the
 // series add a few more LSB. The stated bound kTrigMaxError = 3e-9 holds for every input: an
 // exhaustive run over every Q15.16 angle of two turns (the wrap is exact, so that is all of them)
-// measured 2.22e-9 = 2.4 LSB (`beltforce calib --fixed-check 1` prints it); trig_test.cpp checks the bound on a dense grid, at the table seams,
+// measured 2.22e-9 = 2.4 LSB (`beltforce calib --fixed-check 1` prints it); trig_test.cpp checks
+// the bound on a dense grid, at the table seams,
 // over random raws of the whole range, and exact 0/+-1 at the quadrant points.
 // sin(-a) = -sin(a) and cos(-a) = cos(a) bit-exactly (no sign-dependent bias).
 #pragma once
