@@ -233,9 +233,12 @@ class FirmwareDut final : public Dut {
   const app::CellConfig& config() const override { return cfg_; }
   ProcessModel& process() { return physics_.process(); }
 
-  CycleOut cycle(const app::Command& cmd, double s, double /*b_deg*/) override {
+  CycleOut cycle(const app::Command& cmd, double s, double b_deg) override {
     CycleOut c;
     if (cmd.kind != app::CommandKind::None) cell_->command(cmd);
+    // The program's pass: along X by s, tilting B with the profile's slope (the orientation the
+    // sensor then has is what RIst reports, so gravity compensation sees it change).
+    robot_.set_path_offset({s, 0.0, 0.0, 0.0, b_deg - sc_.presentation_b_deg, 0.0});
     c.f_true = physics_.true_force_this_cycle();
     const auto late0 = robot_.counters().late;
     const auto t0 = std::chrono::steady_clock::now();

@@ -84,8 +84,16 @@ RobotEmulator::RobotEmulator(RobotEmulatorConfig cfg) : cfg_(std::move(cfg)) {
 
 std::array<double, 6> RobotEmulator::total_correction() const {
   std::array<double, 6> t{};
-  for (std::size_t i = 0; i < 6; ++i) t[i] = cmd_[i] - cfg_.start_pose[i];
+  for (std::size_t i = 0; i < 6; ++i) t[i] = cmd_[i] - cfg_.start_pose[i] - path_[i];
   return t;
+}
+
+void RobotEmulator::set_path_offset(const std::array<double, 6>& path) {
+  // The program's own motion moves the setpoint; it is not a sensor correction (POSCORR ignores it).
+  for (std::size_t i = 0; i < 6; ++i) {
+    cmd_[i] += path[i] - path_[i];
+    path_[i] = path[i];
+  }
 }
 
 std::string RobotEmulator::next_packet() {
@@ -155,7 +163,7 @@ void RobotEmulator::end_cycle() {
   for (std::size_t i = 0; i < 6; ++i) {
     cmd_[i] += inc[i];
     const double lim = i < 3 ? cfg_.poscorr_mm : cfg_.poscorr_deg;
-    if (std::fabs(cmd_[i] - cfg_.start_pose[i]) > lim + 1e-9) outside = true;
+    if (std::fabs(cmd_[i] - cfg_.start_pose[i] - path_[i]) > lim + 1e-9) outside = true;
     act_[i] += (cmd_[i] - act_[i]) * a;
   }
   ipoc_ += static_cast<std::uint64_t>(std::llround(cfg_.cycle_s * 1000.0));

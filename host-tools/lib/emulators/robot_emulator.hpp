@@ -87,6 +87,10 @@ class RobotEmulator {
 
   bool running() const { return stop_ == StopReason::None; }
   void finish() { if (stop_ == StopReason::None) stop_ = StopReason::Completed; }
+  // The robot program's planned motion relative to start_pose (X..Z mm, A..C deg), e.g. a
+  // grinding pass: moves the setpoint (and, through the position loop, RIst) without counting as
+  // a correction. The cell simulation drives it along the blade profile.
+  void set_path_offset(const std::array<double, 6>& path);
   StopReason stop_reason() const { return stop_; }
   const RobotCounters& counters() const { return c_; }
   const std::array<double, 6>& actual() const { return act_; }
@@ -98,7 +102,7 @@ class RobotEmulator {
 
  private:
   RobotEmulatorConfig cfg_;
-  std::array<double, 6> cmd_{}, act_{}, last_rkorr_{};
+  std::array<double, 6> cmd_{}, act_{}, last_rkorr_{}, path_{};
   std::uint64_t ipoc_ = 0;
   bool greeting_pending_ = false, in_cycle_ = false, answered_ = false, stop_requested_ = false;
   StopReason stop_ = StopReason::None;
