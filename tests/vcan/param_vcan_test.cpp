@@ -67,7 +67,9 @@ struct SdoDump {
   // The next SDO response's data as candump prints it ("590#...").
   std::string next() {
     std::string line;
-    while (dump.read_line(line, 3000))
+    // 10 s: under TCG emulation (PREEMPT_RT guest) an answer once took longer than 3 s to reach
+    // candump's pipe; a missing answer still fails, only later.
+    while (dump.read_line(line, 10000))
       if (line.find(" 590#") != std::string::npos) return line.substr(line.find("590#"));
     return "<none>";
   }
