@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
-#include <string>
+#include <string_view>
 
 #include "firmware/params/param_node.hpp"
 
@@ -436,7 +436,7 @@ TEST(ParamNode, StringObjectSegmentedAndExpedited) {
   LONGS_EQUAL(0x60, r.data[0]);
   r = sdo({0x03, 'B', 'e', 'l', 't', '_', '2', 0});
   LONGS_EQUAL(0x20, r.data[0]);
-  STRCMP_EQUAL("Belt_2", std::string(g_node->params().cell.rsi.sen_type.view()).c_str());
+  CHECK(std::string_view("Belt_2") == g_node->params().cell.rsi.sen_type.view());
   // Segmented upload returns it: size 6, one segment 0x03 (n=1, c=1).
   r = sdo({0x40, 0x03, 0x25, 0x00, 0, 0, 0, 0});
   LONGS_EQUAL(0x41, r.data[0]);
@@ -448,17 +448,17 @@ TEST(ParamNode, StringObjectSegmentedAndExpedited) {
   LONGS_EQUAL(0x60, sdo({0x20, 0x03, 0x25, 0x00, 0, 0, 0, 0}).data[0]);
   LONGS_EQUAL(0x20, sdo({0x00, 'R', 'o', 'b', 'o', 't', '_', 'A'}).data[0]);
   LONGS_EQUAL(0x30, sdo({0x1D, '1', 0, 0, 0, 0, 0, 0}).data[0]);
-  STRCMP_EQUAL("Robot_A1", std::string(g_node->params().cell.rsi.sen_type.view()).c_str());
+  CHECK(std::string_view("Robot_A1") == g_node->params().cell.rsi.sen_type.view());
   // Expedited, 2 characters (n=2 -> 0x2B).
   LONGS_EQUAL(0x60, sdo({0x2B, 0x03, 0x25, 0x00, 'I', 'm', 0, 0}).data[0]);
-  STRCMP_EQUAL("Im", std::string(g_node->params().cell.rsi.sen_type.view()).c_str());
+  CHECK(std::string_view("Im") == g_node->params().cell.rsi.sen_type.view());
   // Refusals: a space (invalid value), 32 announced (too long); the text stays.
   UNSIGNED_LONGS_EQUAL(0x06090030, le32(sdo({0x27, 0x03, 0x25, 0x00, 'a', ' ', 'b', 0}), 4));
   UNSIGNED_LONGS_EQUAL(0x06070012, le32(sdo({0x21, 0x03, 0x25, 0x00, 32, 0, 0, 0}), 4));
-  STRCMP_EQUAL("Im", std::string(g_node->params().cell.rsi.sen_type.view()).c_str());
+  CHECK(std::string_view("Im") == g_node->params().cell.rsi.sen_type.view());
   // Saved and reloaded at reset node.
   UNSIGNED_LONGS_EQUAL(0, write32(0x1010, 1, kSaveSignature));
   nmt(0x81);
   g_node->tick(now);
-  STRCMP_EQUAL("Im", std::string(g_node->params().cell.rsi.sen_type.view()).c_str());
+  CHECK(std::string_view("Im") == g_node->params().cell.rsi.sen_type.view());
 }
