@@ -1,13 +1,10 @@
 #include "firmware/control/fuzzy_pid.hpp"
 
+#include "firmware/control/period.hpp"
+
 namespace bf::control {
 
 namespace {
-
-// Control period in seconds as Q0.32: tc_us * 2^32 / 1e6, via the constant 2^48/1e6 (no division).
-constexpr std::int64_t tc_seconds_q32(std::uint32_t tc_us) {
-  return (std::int64_t{tc_us} * 281474977 + (1 << 15)) >> 16;
-}
 
 q16 clamp_gain(q16 v, q16 lo, q16 hi) { return fx::clamp(v, lo, hi); }
 }  // namespace
@@ -59,7 +56,7 @@ FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 
   o.d_term = o.gains.kd * d_meas;
   const q16 ke = o.gains.ki * o.e;
   const std::int64_t i_lim = std::int64_t{c.i_limit.raw()} << 32;
-  std::int64_t i_new = s.i_q48 + std::int64_t{ke.raw()} * tc_seconds_q32(c.tc_us);
+  std::int64_t i_new = s.i_q48 + std::int64_t{ke.raw()} * period_seconds_q32(c.tc_us);
   if (i_new > i_lim) i_new = i_lim;
   if (i_new < -i_lim) i_new = -i_lim;
 

@@ -1,14 +1,15 @@
 #include "firmware/control/speed_gain.hpp"
 
+#include "firmware/control/period.hpp"
+
 namespace bf::control {
 
 q16 correction_limit(const SpeedGainConfig& c, q16 abs_e, q16* lambda_out) {
   const q16 lambda = c.enabled ? infer1(c.lambda_v, fuzzify(c.abs_e, fx::abs(abs_e))) : q16::one();
   if (lambda_out != nullptr) *lambda_out = lambda;
-  // v (mm/s) * tc (s), with tc in seconds as Q0.32 from the constant 2^48/1e6 (as fuzzy_pid.cpp):
-  // a multiply and shifts instead of a 64-bit division (~80 instructions on Cortex-M7).
-  const std::int64_t tc_q32 = (std::int64_t{c.tc_us} * 281474977 + (1 << 15)) >> 16;
-  const std::int64_t per_cycle_raw = fx::detail::shr_round(std::int64_t{c.v_base_mm_s.raw()} * tc_q32, 32);
+  // v (mm/s) * tc (s), tc as Q0.32: a multiply and shifts, no division.
+  const std::int64_t per_cycle_raw =
+      fx::detail::shr_round(std::int64_t{c.v_base_mm_s.raw()} * period_seconds_q32(c.tc_us), 32);
   const q16 base = q16::from_raw(fx::detail::sat32(per_cycle_raw));
   return base * lambda;
 }
