@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "host-tools/lib/text/key_value.hpp"
+
 namespace bf::calib {
 namespace {
 
@@ -26,12 +28,6 @@ std::vector<Field> fields(GravityParams& p) {
           {"gravity.base_tilt_y_deg", {&p.tilt_y_deg}},
           {"gravity.sensor_abc_deg", {&p.sensor_abc_deg[0], &p.sensor_abc_deg[1], &p.sensor_abc_deg[2]}},
           {"belt.abc_deg", {&p.belt_abc_deg[0], &p.belt_abc_deg[1], &p.belt_abc_deg[2]}}};
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
 }
 
 std::string number(double v) {
@@ -78,12 +74,12 @@ GravityParams read_param_file(std::istream& in) {
   int line = 0;
   while (std::getline(in, raw)) {
     ++line;
-    const std::string s = trim(raw);
+    const std::string s = text::trim(raw);
     if (s.empty() || s[0] == '#') continue;
     const auto eq = s.find('=');
     if (eq == std::string::npos) throw std::invalid_argument("line " + std::to_string(line) + ": expected 'name = value'");
-    std::string name = trim(s.substr(0, eq));
-    const std::string value = trim(s.substr(eq + 1));
+    std::string name = text::trim(s.substr(0, eq));
+    const std::string value = text::trim(s.substr(eq + 1));
     if (name.rfind("gravity.", 0) != 0 && name.rfind("belt.abc_deg", 0) != 0) continue;
     // "name[k]" addresses one element.
     long element = -1;
@@ -108,7 +104,7 @@ GravityParams read_param_file(std::istream& in) {
     }
     std::vector<std::string> parts;
     std::stringstream ss(value);
-    for (std::string part; std::getline(ss, part, ',');) parts.push_back(trim(part));
+    for (std::string part; std::getline(ss, part, ',');) parts.push_back(text::trim(part));
     if (parts.size() != f->values.size())
       throw std::invalid_argument("line " + std::to_string(line) + ": '" + name + "' wants " +
                                   std::to_string(f->values.size()) + " value(s), got " + std::to_string(parts.size()));

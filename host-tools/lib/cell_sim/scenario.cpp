@@ -6,16 +6,11 @@
 #include <map>
 #include <sstream>
 
+#include "host-tools/lib/text/key_value.hpp"
+
 namespace bf::cellsim {
 
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
 
 struct Field {
   std::function<void(const std::string&)> set;
@@ -90,7 +85,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
     std::stringstream ss(v);
     std::string item;
     while (std::getline(ss, item, ',')) {
-      item = trim(item);
+      item = text::trim(item);
       if (item != "dual" && item != "fc1" && item != "traditional" && item != "pid_a" && item != "pid_b")
         throw std::invalid_argument("unknown controller '" + item + "' (dual, fc1, traditional, pid_a, pid_b)");
       s.controllers.push_back(item);
@@ -103,14 +98,11 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    line = trim(line);
-    if (line.empty()) continue;
-    const auto eq = line.find('=');
+    std::string key, value;
+    const text::LineKind kind = text::split_key_value(line, key, value);
+    if (kind == text::LineKind::Blank) continue;
     const std::string where = origin + ":" + std::to_string(n) + ": ";
-    if (eq == std::string::npos) throw ScenarioError(where + "expected 'key = value', got '" + line + "'");
-    const std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
+    if (kind == text::LineKind::Malformed) throw ScenarioError(where + "expected 'key = value', got '" + line + "'");
     auto it = fields.find(key);
     if (it == fields.end()) throw ScenarioError(where + "unknown key '" + key + "' (docs/cell-simulation.md lists them)");
     if (value.empty()) throw ScenarioError(where + "key '" + key + "': missing value");
