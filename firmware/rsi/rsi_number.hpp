@@ -42,7 +42,19 @@ constexpr std::int32_t to_wire_units(fx::q16 v) {
 }
 // The q16 nearest to u * 1e-4; to_wire_units(from_wire_units(u)) == u for every |u| <= 327679999,
 // because a q16 step (1.5e-5) is finer than half a wire step (5e-5).
-constexpr fx::q16 from_wire_units(std::int32_t u) { return fx::q16::ratio(u, kWireScale); }
+// Equal to q16::ratio(u, kWireScale) for every u (rounded to nearest, ties away from zero,
+// saturating), in 32-bit arithmetic: u = whole * 1e4 + rest splits u * 2^16 / 1e4 into whole * 2^16
+// and rest * 2^16 / 1e4 (< 2^30: exact in uint32). The limiter converts 12 values per cycle and a
+// 64-bit division is a ~100-instruction library call on the Cortex-M7 (docs/mcu.md).
+constexpr fx::q16 from_wire_units(std::int32_t u) {
+  const std::uint32_t mag = u < 0 ? 0u - static_cast<std::uint32_t>(u) : static_cast<std::uint32_t>(u);
+  const std::uint32_t whole = mag / static_cast<std::uint32_t>(kWireScale);
+  const std::uint32_t rest = mag % static_cast<std::uint32_t>(kWireScale);
+  if (whole >= 32768u) return u < 0 ? fx::q16::min() : fx::q16::max();
+  const std::uint32_t raw = (whole << 16) + (rest * 65536u + 5000u) / 10000u;  // <= 2^31
+  if (u < 0) return fx::q16::from_raw(static_cast<std::int32_t>(0u - raw));  // 2^31 -> INT32_MIN
+  return raw > 0x7FFFFFFFu ? fx::q16::max() : fx::q16::from_raw(static_cast<std::int32_t>(raw));
+}
 
 // Writes the 4-decimal text of v into out; returns the length, or 0 when out is too small.
 std::size_t format_q16_4dp(fx::q16 v, std::span<char> out);

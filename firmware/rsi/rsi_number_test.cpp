@@ -151,3 +151,20 @@ TEST(RsiNumber, FormatThenParseIsWithinHalfAFourDecimalStep) {
     if (d > 4 || d < -4) FAIL("round trip");
   }
 }
+
+// from_wire_units is the 32-bit form of q16::ratio(u, 1e4): equal on a stride over all of int32,
+// around the saturation edges (+-32768 mm = +-327680000 units) and on every unit near zero.
+TEST(RsiNumber, FromWireUnitsEqualsExactRatio) {
+  const auto same = [](std::int32_t u) { return from_wire_units(u) == q16::ratio(u, kWireScale); };
+  for (std::int64_t u = INT32_MIN; u <= INT32_MAX; u += 21473) CHECK(same(static_cast<std::int32_t>(u)));
+  for (std::int32_t d = -20000; d <= 20000; ++d) {
+    CHECK(same(d));
+    CHECK(same(327680000 + d));
+    CHECK(same(-327680000 + d));
+  }
+  CHECK(same(INT32_MAX));
+  CHECK(same(INT32_MIN));
+  CHECK_EQUAL(INT32_MAX, from_wire_units(327680000).raw());
+  CHECK_EQUAL(INT32_MIN, from_wire_units(-327680000).raw());
+  CHECK_EQUAL(INT32_MIN, from_wire_units(INT32_MIN).raw());
+}
