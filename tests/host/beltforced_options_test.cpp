@@ -9,6 +9,7 @@
 
 #include "boards/linux-rt/loop_stats.hpp"
 #include "boards/linux-rt/options.hpp"
+#include "tests/host/run_command.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -19,14 +20,9 @@ ParseResult parse(std::vector<std::string> a, Options& o) { return parse_options
 
 // Runs beltforced with args; returns the exit status and captures stdout+stderr.
 int beltforced(const std::string& args, std::string& out) {
-  const std::string cmd = std::string(BF_BIN_DIR) + "/beltforced " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  char buf[512];
-  out.clear();
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const auto r = bf::testing::run_tool("beltforced " + args);
+  out = r.output;
+  return r.status;
 }
 }  // namespace
 

@@ -11,20 +11,16 @@
 
 #include "host-tools/lib/calib/param_file.hpp"
 #include "host-tools/lib/calib/simulate.hpp"
+#include "tests/host/run_command.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 namespace {
 
 int run_beltforce(const std::string& args, std::string& out) {
-  const std::string cmd = std::string(BF_BIN_DIR) + "/beltforce " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  char buf[512];
-  out.clear();
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const auto r = bf::testing::run_tool("beltforce " + args);
+  out = r.output;
+  return r.status;
 }
 
 int beltforce(const std::string& args, std::string& out) { return run_beltforce("calib " + args, out); }

@@ -17,6 +17,7 @@
 
 #include "firmware/control/defaults.hpp"
 #include "host-tools/lib/fll/fll_export.hpp"
+#include "tests/host/run_command.hpp"
 
 #include <CppUTest/TestHarness.h>
 #include <CppUTest/TestMemoryAllocator.h>
@@ -96,14 +97,9 @@ struct PauseLeakDetection {
 };
 
 std::string run_cmd(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) FAIL(("cannot run " + cmd).c_str());
-  char buf[4096];
-  std::size_t got;
-  while ((got = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, got);
-  CHECK_EQUAL(0, pclose(p));
-  return out;
+  const auto r = bf::testing::run_command(cmd, false);  // stdout is parsed
+  CHECK_EQUAL(0, r.status);
+  return r.output;
 }
 
 }  // namespace

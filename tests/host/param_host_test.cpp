@@ -15,6 +15,7 @@
 #include "host-tools/lib/params/param_text.hpp"
 #include "host-tools/lib/params/sdo_client.hpp"
 #include "host-tools/lib/params/sim_device.hpp"
+#include "tests/host/run_command.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -55,14 +56,9 @@ std::string hex4(unsigned v) {
 }
 
 std::string run_cmd(const std::string& cmd, int* status) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) out += buf.data();
-  const int rc = pclose(p);
-  *status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  return out;
+  auto r = bf::testing::run_command(cmd);
+  *status = r.status;
+  return r.output;
 }
 
 std::int64_t read_int(SdoClient& c, const Entry& e) {
