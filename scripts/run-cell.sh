@@ -15,4 +15,8 @@ echo
 echo "== the grinding cell (docs/cell-simulation.md)"
 ./build/release/bin/beltforce sim cell --scenario host-tools/scenarios/default.scn --out "$OUT/cell"
 echo
-echo "Results: $OUT/cell/summary.md, plots $OUT/cell/*.png and $OUT/step.png"
+echo "== the same pass over 20 seeds: one run is one draw of the disturbances (docs/cell-simulation.md)"
+./build/release/bin/beltforce sim sweep --scenario host-tools/scenarios/default.scn --seeds 20 \
+  --controllers dual,traditional --out "$OUT/cell"
+echo
+echo "Results: $OUT/cell/summary.md, $OUT/cell/sweep.md, plots $OUT/cell/*.png and $OUT/step.png"
