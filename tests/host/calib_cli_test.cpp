@@ -12,6 +12,7 @@
 #include "host-tools/lib/calib/param_file.hpp"
 #include "host-tools/lib/calib/simulate.hpp"
 #include "tests/host/run_command.hpp"
+#include "tests/host/scratch_dir.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -30,17 +31,9 @@ bool has(const std::string& s, const char* part) { return s.find(part) != std::s
 }  // namespace
 
 TEST_GROUP(CalibCli) {
-  std::string dir;
-  void setup() override {
-    char tmpl[] = "/tmp/bf_calib_cli_XXXXXX";
-    const char* d = mkdtemp(tmpl);
-    CHECK(d != nullptr);
-    dir = d;
-  }
-  void teardown() override {
-    for (const char* f : {"/poses.csv", "/params.txt", "/bad.csv"}) std::remove((dir + f).c_str());
-    rmdir(dir.c_str());
-  }
+  bf::testing::ScratchDir scratch{"calib_cli"};
+  std::string dir = scratch.path();
+  void setup() override { CHECK(scratch.ok()); }
 };
 
 TEST(CalibCli, SimulateIdentifyAndWriteParameters) {

@@ -1,13 +1,12 @@
 // `beltforce sim sweep` as a black box: one row per seed and controller in sweep.csv, the
 // per-controller table in sweep.md, and usage errors refused with exit code 2.
-#include <unistd.h>
-
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "tests/host/run_command.hpp"
+#include "tests/host/scratch_dir.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -16,17 +15,9 @@ bool has(const std::string& s, const char* part) { return s.find(part) != std::s
 }  // namespace
 
 TEST_GROUP(SimSweepCli) {
-  std::string dir;
-  void setup() override {
-    char tmpl[] = "/tmp/bf_sweep_cli_XXXXXX";
-    const char* d = mkdtemp(tmpl);
-    CHECK(d != nullptr);
-    dir = d;
-  }
-  void teardown() override {
-    for (const char* f : {"/sweep.md", "/sweep.csv"}) std::remove((dir + f).c_str());
-    rmdir(dir.c_str());
-  }
+  bf::testing::ScratchDir scratch{"sweep_cli"};
+  std::string dir = scratch.path();
+  void setup() override { CHECK(scratch.ok()); }
 };
 
 TEST(SimSweepCli, TwoSeedsTwoControllers) {
