@@ -21,15 +21,20 @@ namespace bf::fx {
 namespace detail {
 // Not constexpr: calling it from a consteval literal makes an out-of-range literal a compile error.
 inline void literal_out_of_range() {}
+// Written for the Cortex-M7's code: "fits" is one compare of the high word with the low word's sign
+// (the common case falls through), instead of two 64-bit compares.
 constexpr std::int32_t sat32(std::int64_t v) {
-  if (v > std::numeric_limits<std::int32_t>::max()) return std::numeric_limits<std::int32_t>::max();
-  if (v < std::numeric_limits<std::int32_t>::min()) return std::numeric_limits<std::int32_t>::min();
-  return static_cast<std::int32_t>(v);
+  const auto lo = static_cast<std::int32_t>(v);
+  if (std::int64_t{lo} == v) [[likely]] return lo;
+  return v < 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
 }
-// v / 2^s rounded to nearest, ties away from zero; s in [1, 62].
+// v / 2^s rounded to nearest, ties away from zero; s in [1, 62]; v + 2^(s-1) must not overflow.
+// Branch-free form of  v >= 0 ? (v + half) >> s : -((-v + half) >> s):  for v < 0,
+// floor((v + half - 1) / 2^s) is the same value (fixed_test.cpp checks both forms agree), and
+// v >> 63 is that -1 (0 for v >= 0). Arithmetic right shift of a negative value is defined in C++20.
 constexpr std::int64_t shr_round(std::int64_t v, int s) {
   const std::int64_t half = std::int64_t{1} << (s - 1);
-  return v >= 0 ? (v + half) >> s : -((-v + half) >> s);
+  return (v + half + (v >> 63)) >> s;
 }
 // n / d rounded to nearest, ties away from zero; d != 0, |n| < 2^62.
 constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {

@@ -330,3 +330,43 @@ TEST(Fixed, RandomQ30AndFormatChangeAgainstDouble) {
     }
   }
 }
+
+// The branch-free shr_round and sat32 (fixed.hpp) against their definitions written out: every
+// shift, the ties on both signs, the int32 edges and random 64-bit values.
+namespace {
+std::int64_t shr_round_reference(std::int64_t v, int s) {
+  const std::int64_t half = std::int64_t{1} << (s - 1);
+  return v >= 0 ? (v + half) >> s : -((-v + half) >> s);
+}
+std::int32_t sat32_reference(std::int64_t v) {
+  if (v > kMax) return kMax;
+  if (v < kMin) return kMin;
+  return static_cast<std::int32_t>(v);
+}
+}  // namespace
+
+TEST(Fixed, BranchFreeRoundingEqualsDefinition) {
+  Rng rng;
+  for (int s = 1; s <= 62; ++s) {
+    const std::int64_t unit = std::int64_t{1} << s, half = unit >> 1;
+    const std::int64_t kmax = s <= 59 ? 3 : 0;  // keeps |v| + half inside int64 (both forms' precondition)
+    for (std::int64_t k = -kmax; k <= kmax; ++k)
+      for (std::int64_t d : {-half - 1, -half, -half + 1, std::int64_t{-1}, std::int64_t{0}, std::int64_t{1},
+                             half - 1, half, half + 1}) {
+        const std::int64_t v = k * unit + d;
+        CHECK_EQUAL(shr_round_reference(v, s), detail::shr_round(v, s));
+      }
+    for (int i = 0; i < 300; ++i) {
+      const auto v = static_cast<std::int64_t>(rng.next() >> 2) - (std::int64_t{1} << 61);  // |v| + half fits
+      CHECK_EQUAL(shr_round_reference(v, s), detail::shr_round(v, s));
+    }
+  }
+  for (std::int64_t v : {std::int64_t{kMax}, std::int64_t{kMax} + 1, std::int64_t{kMin}, std::int64_t{kMin} - 1,
+                         std::int64_t{0}, std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min(),
+                         std::int64_t{1} << 32, -(std::int64_t{1} << 32), (std::int64_t{1} << 32) - 1})
+    CHECK_EQUAL(sat32_reference(v), detail::sat32(v));
+  for (int i = 0; i < 2000; ++i) {
+    const auto v = static_cast<std::int64_t>(rng.next()) >> (i % 40);
+    CHECK_EQUAL(sat32_reference(v), detail::sat32(v));
+  }
+}
