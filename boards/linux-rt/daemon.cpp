@@ -17,7 +17,7 @@
 namespace bf::linuxrt {
 
 namespace {
-constexpr std::uint64_t kNewSessionAfterNs = 1'000'000'000;  // robot silent 1 s: RSI_OFF / RSI_ON
+constexpr std::uint64_t kNewSessionAfterNs = RsiSession::kReconnectGapNs;  // robot silent 1 s: RSI_OFF / RSI_ON
 // How long a safe stop waits for the robot's next packet. Waiting moves nothing (no packet, no
 // correction), so it can be generous: a jittery network or a 12 ms cycle must not lose the
 // final zero reply. Well inside the unit's TimeoutStopSec.
@@ -197,7 +197,8 @@ int Daemon::run() {
     if (stopping_ && clock_.now_ns() >= stop_deadline_ns_) done_ = true;  // the robot was silent
   }
   watchdog_.stop();
-  std::printf("beltforced: stopped\n%s", stats_.report().c_str());
+  std::printf("beltforced: stopped\n");
+  print_status();  // final figures: loop, RSI, sensor, CAN, latched fault
   return 0;
 }
 
@@ -257,13 +258,16 @@ void Daemon::on_timer(std::uint64_t now) {
 }
 
 void Daemon::on_rsi(std::uint64_t t_wake) {
+  // After the reconnect gap the robot may open its new session with old RSI's greeting: the link
+  // must take it as one, not as a packet without IPOC (fault 203).
+  if (session_.restart_link_due(t_wake)) link_->restart();
   for (;;) {
     const rsi::PollResult r = link_->poll();
     if (r.event == rsi::LinkEvent::Idle) return;
     if (r.event != rsi::LinkEvent::Packet) continue;  // counted by the link under its fault
 
-    if (last_packet_ns_ == 0 || t_wake - last_packet_ns_ > kNewSessionAfterNs) {
-      if (last_packet_ns_ != 0) {
+    if (session_.on_packet(t_wake)) {
+      if (!session_.first_session()) {
         app::restart_session(cell_);
         stats_.new_session();
       }
@@ -276,6 +280,7 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
     }
     stats_.record_packet(t_wake);
     last_packet_ns_ = t_wake;
+    if (link_->packet().has(rsi::kDelay)) session_.on_delay(link_->packet().delay);
     gap_cycles_reported_ = 0;
 
     pump_can(t_wake);  // frames that arrived with the packet
@@ -318,8 +323,13 @@ void Daemon::print_status() const {
   const auto& as = ati_->stats();
   const hal::CanStatus cs = can_.status();
   std::printf("%s", stats_.report().c_str());
-  std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u\n",
-              lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors);
+  std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u "
+              "missing_ipoc=%u out_of_range=%u greetings=%u\n",
+              lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors, lc.missing_ipoc,
+              lc.out_of_range, lc.greetings);
+  // The robot's own count of cycles it had no in-time reply for (<Delay D>, restarts with RSI_ON).
+  std::printf("robot: sessions=%u delay_this_session=%u delay_total=%u\n", session_.sessions(),
+              session_.delay_this_session(), session_.delay_total());
   std::printf("ati: state=%u requests=%u samples=%u untrusted=%u dropped=%u startups=%u\n",
               static_cast<unsigned>(ati_->state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
   std::printf("can: state=%u tec=%u rec=%u error_frames=%u bus_off=%u rx_overflows=%u\n", static_cast<unsigned>(cs.state),

@@ -18,6 +18,7 @@
 
 #include "boards/linux-rt/loop_stats.hpp"
 #include "boards/linux-rt/options.hpp"
+#include "boards/linux-rt/rsi_session.hpp"
 #include "firmware/app/cell_loop.hpp"
 #include "firmware/params/param_node.hpp"
 #include "firmware/params/param_set.hpp"
@@ -85,6 +86,7 @@ class Daemon {
   q16 correction_mm_{};  // along the force axis, this session
   std::optional<rsi::RsiLink<hal::UdpLink>> link_;
   LoopStats stats_;
+  RsiSession session_;
 
   sensing::ati::AtiSample sample_{};
   bool have_sample_ = false;
