@@ -11,8 +11,8 @@
 //   2  the force-loop core: sensing::compensate + control::correction_limit + control::update
 //   3  control::update alone (FC1 + FC2 + PID + output clamp)
 //   4  gravity compensation + belt-frame transform alone (sensing::compensate)
-//   5  sensing::sensor_rotation alone (the per-cycle KUKA rotation: 3 sincos + products)
-//   6  sensing::gravity_load alone
+//   5  sensing::rot_from_pose alone (the per-cycle KUKA rotation R(A, B, C): 3 sincos + products)
+//   6  fx::sincos_deg alone (random angles over +-2048 deg)
 //   7  control::correction_limit alone (speed gain loop)
 //   8  app::step alone (FORCE)
 //   9  rsi::parse_rob of the full RSI 3 packet (firmware/rsi/rsi_test_packets.hpp kFull)
@@ -33,6 +33,7 @@
 #include "firmware/rsi/rsi_test_packets.hpp"
 #include "firmware/control/fuzzy_pid.hpp"
 #include "firmware/control/speed_gain.hpp"
+#include "firmware/fixed/trig.hpp"
 #include "firmware/sensing/gravity_compensation.hpp"
 
 using namespace bf;
@@ -126,6 +127,13 @@ q16 noise(std::int32_t amplitude_raw) {  // uniform in +-amplitude_raw LSB
                        amplitude_raw);
 }
 
+// A robot pose that moves every cycle with fractional degrees on all three angles (as RIst reports
+// them, e.g. -179.9832), so every sincos_deg of the per-cycle rotation takes its full path.
+Pose6 moving_flange(int k) {
+  return Pose6{400_q16, 0_q16, 900_q16, q16::from_int(k % 90) + noise(30000), 45_q16 + noise(200000),
+               q16::from_int(170 + k % 20) + noise(30000)};
+}
+
 // Contact force profile: approach (0 N), step to 45 N (FC2 region), overshoot, settle near 20 N.
 q16 profile(int k) {
   if (k < 20) return 0_q16;
@@ -194,7 +202,7 @@ int main() {
     raw[2] = cell_profile(k % 300) + noise(40000);
     raw[0] = noise(20000);
     raw[1] = noise(20000);
-    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    Pose6 flange = moving_flange(k);
     opaque(raw);
     opaque(flange);
     bench_begin();
@@ -214,7 +222,7 @@ int main() {
     raw[2] = profile(k % 200) + noise(40000);
     raw[0] = noise(20000);
     raw[1] = noise(20000);
-    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    Pose6 flange = moving_flange(k);
     opaque(raw);
     opaque(flange);
     bench_begin();
@@ -242,7 +250,7 @@ int main() {
   for (int k = 0; k < kN; ++k) {
     Wrench6 raw{};
     raw[2] = profile(k % 200) + noise(40000);
-    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    Pose6 flange = moving_flange(k);
     opaque(raw);
     opaque(flange);
     bench_begin();
@@ -254,10 +262,10 @@ int main() {
   bench_group();
 
   for (int k = 0; k < kN; ++k) {
-    Pose6 flange{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16 + noise(200000), q16::from_int(170 + k % 20)};
+    Pose6 flange = moving_flange(k);
     opaque(flange);
     bench_begin();
-    Rot3 r = sensing::sensor_rotation(s.grav, flange);
+    Rot3 r = sensing::rot_from_pose(flange);
     bench_end();
     opaque(r);
     sink ^= r.m[1][2].raw();
@@ -265,13 +273,13 @@ int main() {
   bench_group();
 
   for (int k = 0; k < kN; ++k) {
-    Rot3 r = sensing::sensor_rotation(s.grav, Pose6{0_q16, 0_q16, 0_q16, q16::from_int(k % 90), 45_q16 + noise(200000), 10_q16});
-    opaque(r);
+    q16 a = q16::from_raw(static_cast<std::int32_t>(g_lcg >> 4)) + noise(200000);  // any angle, +-2048 deg
+    opaque(a);
     bench_begin();
-    Wrench6 g = sensing::gravity_load(s.grav, r);
+    fx::SinCos t = fx::sincos_deg(a);
     bench_end();
-    opaque(g);
-    sink ^= g[4].raw();
+    opaque(t);
+    sink ^= t.sin.raw() ^ t.cos.raw();
   }
   bench_group();
 
@@ -289,7 +297,7 @@ int main() {
   cell.enter_force(tool_gravity());
   for (int k = 0; k < kN; ++k) {
     cell.in.force.belt[2] = cell.contact_force(cell_profile(k % 300) + noise(40000));
-    cell.in.robot_pose = Pose6{400_q16, 0_q16, 900_q16, q16::from_int(k % 90), 45_q16, 170_q16};
+    cell.in.robot_pose = moving_flange(k);
     opaque(cell.in);
     bench_begin();
     const app::CellOutputs o = cell.run();

@@ -22,14 +22,7 @@ namespace {
 [[gnu::always_inline]] inline q16 lerp(q16 a, q16 b, q30 w) { return a + fx::mul(b - a, w); }
 }  // namespace
 
-q16 infer(const FuzzyOutput& out, const Membership& e, const Membership& ec) {
-  const auto& r0 = out.rules[e.lo];
-  const auto& r1 = out.rules[e.lo + 1];
-  const auto& s = out.singletons;
-  const q16 lo = lerp(s[static_cast<std::size_t>(r0[ec.lo])], s[static_cast<std::size_t>(r0[ec.lo + 1])], ec.w);
-  const q16 hi = lerp(s[static_cast<std::size_t>(r1[ec.lo])], s[static_cast<std::size_t>(r1[ec.lo + 1])], ec.w);
-  return lerp(lo, hi, e.w);
-}
+q16 infer(const FuzzyOutput& out, const Membership& e, const Membership& ec) { return infer(out, fire(e, ec)); }
 
 q16 infer1(const std::array<q16, kTerms>& singletons, const Membership& x) {
   return lerp(singletons[x.lo], singletons[x.lo + 1u], x.w);

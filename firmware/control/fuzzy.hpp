@@ -8,7 +8,7 @@
 //     rule strength = product of the two memberships (AND = product), output = weighted average.
 // Because at most two neighbouring terms of each input are active and their memberships sum to 1,
 // only 4 rules fire and the weight sum is exactly 1: the weighted average needs no division, and
-// the result is a bilinear interpolation of the rule table's singletons. The FLL export
+// the result is a bilinear interpolation of the rule table's singletons (FiringRules below). The FLL export
 // (host-tools) describes exactly this system to fuzzylite, which the tests use as an oracle.
 //
 // Q formats: inputs, base points, singletons and outputs Q15.16 (q16); memberships Q1.30.
@@ -55,7 +55,36 @@ struct FuzzyOutput {
 // Degree to which x belongs to each active term. Clamps x to [points[0], points[6]].
 Membership fuzzify(const FuzzyAxis& axis, q16 x);
 
-// Two-input inference over the 4 active rules.
+// The 4 rules that fire for a pair of memberships: rows e.lo, e.lo + 1 of the table, columns
+// ec.lo, ec.lo + 1, with their strengths (AND = product) in Q1.30:
+//   w = [(1-we)(1-wc), (1-we) wc, we (1-wc), we wc].
+// Only we*wc is a rounded product; the other three follow from it exactly, so the strengths are
+// non-negative and sum to exactly 1 (the weighted average needs no division, a constant table
+// gives its constant bit-exactly). Computed once per controller and shared by its outputs.
+struct FiringRules {
+  std::uint8_t row = 0, col = 0;
+  std::array<std::int32_t, 4> w{};  // Q1.30 raws
+};
+inline FiringRules fire(const Membership& e, const Membership& ec) {
+  const std::int32_t w11 = (e.w * ec.w).raw();
+  const std::int32_t we = e.w.raw(), wc = ec.w.raw();
+  return {e.lo, ec.lo, {q30::one_raw - we - wc + w11, wc - w11, we - w11, w11}};
+}
+
+// Two-input inference over the 4 firing rules: sum of singleton * strength, one rounding
+// (<= 0.5 LSB of Q16 from the exact weighted average of the rounded strengths).
+// |singleton| <= 2^31 and the strengths sum to 2^30 (all >= 0): the 64-bit sum stays below 2^61.
+inline q16 infer(const FuzzyOutput& out, const FiringRules& f) {
+  const auto& r0 = out.rules[f.row];
+  const auto& r1 = out.rules[f.row + 1u];
+  const auto& s = out.singletons;
+  const auto at = [&](const auto& row, unsigned j) { return std::int64_t{s[static_cast<std::size_t>(row[j])].raw()}; };
+  const std::int64_t acc = at(r0, f.col) * f.w[0] + at(r0, f.col + 1u) * f.w[1] + at(r1, f.col) * f.w[2] +
+                           at(r1, f.col + 1u) * f.w[3];
+  return q16::from_raw(fx::detail::sat32(fx::detail::shr_round(acc, 30)));
+}
+
+// The same for one output: infer(out, fire(e, ec)).
 q16 infer(const FuzzyOutput& out, const Membership& e, const Membership& ec);
 
 // One-input map (speed gain loop): singletons interpolated by the memberships of x.

@@ -23,11 +23,10 @@ FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 
   s.primed = true;
 
   if (c.mode != TuningMode::FixedGain) {
-    const Membership me = fuzzify(c.fc1_e, o.e);
-    const Membership mc = fuzzify(c.fc1_ec, o.ec);
-    o.dkp = infer(c.dkp, me, mc);
-    o.dki = infer(c.dki, me, mc);
-    o.dkd = infer(c.dkd, me, mc);
+    const FiringRules r = fire(fuzzify(c.fc1_e, o.e), fuzzify(c.fc1_ec, o.ec));  // shared by the 3 outputs
+    o.dkp = infer(c.dkp, r);
+    o.dki = infer(c.dki, r);
+    o.dkd = infer(c.dkd, r);
   }
 
   // Eq. 13: the switch, with hysteresis so FC2 does not chatter at the threshold.
@@ -40,10 +39,9 @@ FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 
   }
   o.fc2_on = s.fc2_on;
   if (s.fc2_on) {
-    const Membership me = fuzzify(c.fc2_e, o.e);
-    const Membership mc = fuzzify(c.fc2_ec, o.ec);
-    o.lambda_p = infer(c.lambda_p, me, mc);
-    o.lambda_d = infer(c.lambda_d, me, mc);
+    const FiringRules r = fire(fuzzify(c.fc2_e, o.e), fuzzify(c.fc2_ec, o.ec));
+    o.lambda_p = infer(c.lambda_p, r);
+    o.lambda_d = infer(c.lambda_d, r);
   }
 
   // Eqs. 14/15 (lambda = 1 when FC2 is off), then the configured gain ranges.

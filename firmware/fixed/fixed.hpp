@@ -105,8 +105,20 @@ class Fixed {
     else return Fixed<G>::from_raw(detail::sat32(detail::shr_round(raw_, F - G)));
   }
 
-  friend constexpr Fixed operator+(Fixed a, Fixed b) { return from_raw(detail::sat32(std::int64_t{a.raw_} + b.raw_)); }
-  friend constexpr Fixed operator-(Fixed a, Fixed b) { return from_raw(detail::sat32(std::int64_t{a.raw_} - b.raw_)); }
+  // Overflow of a sum needs operands of one sign (the result saturates toward it), of a difference
+  // operands of opposite signs (toward a's). 32-bit adds with an overflow test: the same values as
+  // sat32 of the 64-bit sum, and the compiler keeps the result a plain int32 (a 64-bit sum made
+  // GCC carry the high word into later products as 64 x 64 multiplies on the Cortex-M7).
+  friend constexpr Fixed operator+(Fixed a, Fixed b) {
+    std::int32_t r = 0;
+    if (__builtin_add_overflow(a.raw_, b.raw_, &r)) [[unlikely]] return b.raw_ < 0 ? min() : max();
+    return from_raw(r);
+  }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) {
+    std::int32_t r = 0;
+    if (__builtin_sub_overflow(a.raw_, b.raw_, &r)) [[unlikely]] return a.raw_ < 0 ? min() : max();
+    return from_raw(r);
+  }
   friend constexpr Fixed operator-(Fixed a) { return from_raw(detail::sat32(-std::int64_t{a.raw_})); }
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
     return from_raw(detail::sat32(detail::shr_round(std::int64_t{a.raw_} * b.raw_, F)));

@@ -31,6 +31,25 @@ consteval std::array<std::int32_t, 91> make_sin_table() {
 
 constexpr std::array<std::int32_t, 91> kSinTable = make_sin_table();
 
+// sin(k deg) for k = 0..270, derived from the quarter-wave table by the quadrant identities (so
+// every value is bit-identical to the quarter-wave lookup): sin k = kSinHalf[k], cos k =
+// kSinHalf[k + 90] for the folded k in [0, 180]. 1084 bytes of flash buy the quadrant switch
+// out of the per-cycle path.
+consteval std::array<std::int32_t, 271> make_sin_extended() {
+  std::array<std::int32_t, 271> t{};
+  for (std::size_t k = 0; k <= 270; ++k) {
+    const std::size_t j = k % 90;
+    switch (k / 90) {
+      case 0: t[k] = kSinTable[j]; break;
+      case 1: t[k] = kSinTable[90 - j]; break;
+      case 2: t[k] = -kSinTable[j]; break;
+      default: t[k] = -kSinTable[90]; break;  // k = 270
+    }
+  }
+  return t;
+}
+constexpr std::array<std::int32_t, 271> kSinHalf = make_sin_extended();
+
 // One degree of Q15.16 angle: 2^16 raw; a full turn: 360 * 2^16 raw (fits int32).
 constexpr std::int32_t kTurnRaw32 = 360 << 16;
 
@@ -39,60 +58,47 @@ constexpr std::int32_t kTurnRaw32 = 360 << 16;
 constexpr std::uint64_t kFracToRadQ46 =
     static_cast<std::uint64_t>(kPi / 180.0L * 70368744177664.0L + 0.5L);
 
-constexpr std::int64_t one30 = std::int64_t{1} << 30;
+constexpr std::int32_t one30 = std::int32_t{1} << 30;
 
-// sin and cos of the integer degree k in [0, 360) from the quarter-wave table.
-constexpr void table_sincos(std::int32_t k, std::int64_t& s, std::int64_t& c) {
-  const std::int32_t quadrant = k / 90;
-  const std::int32_t j = k % 90;
-  const std::int64_t sj = kSinTable[static_cast<std::size_t>(j)];
-  const std::int64_t cj = kSinTable[static_cast<std::size_t>(90 - j)];
-  switch (quadrant) {
-    case 0: s = sj; c = cj; break;
-    case 1: s = cj; c = -sj; break;
-    case 2: s = -sj; c = -cj; break;
-    default: s = -cj; c = sj; break;
-  }
+// (a * b + 2^29) >> 30 for non-negative a, b: one UMULL.
+constexpr std::uint32_t mul30(std::uint32_t a, std::uint32_t b) {
+  return static_cast<std::uint32_t>((std::uint64_t{a} * b + (std::uint32_t{1} << 29)) >> 30);
 }
 
 constexpr std::int32_t clamp_unit(std::int64_t v) {
-  if (v > one30) return static_cast<std::int32_t>(one30);
-  if (v < -one30) return static_cast<std::int32_t>(-one30);
+  if (v > one30) return one30;
+  if (v < -one30) return -one30;
   return static_cast<std::int32_t>(v);
 }
 
 }  // namespace
 
 SinCos sincos_deg(q16 deg) {
-  // Exact wrap to [0, 360) deg; 32-bit arithmetic where the values allow it (a 64-bit division is
-  // a library call on the Cortex-M7, a 32-bit one a single instruction).
+  // Exact wrap to [0, 360) deg in 32-bit arithmetic (a 64-bit division is a library call on the
+  // Cortex-M7, a 32-bit one a single instruction).
   std::int32_t r = deg.raw() % kTurnRaw32;
   if (r < 0) r += kTurnRaw32;
   // Fold (180, 360) onto (0, 180) so that sin(-a) = -sin(a) and cos(-a) = cos(a) bit-exactly.
   const bool negate_sin = r > kTurnRaw32 / 2;
   if (negate_sin) r = kTurnRaw32 - r;
-  const std::int32_t k = r >> 16;
+  const auto k = static_cast<std::size_t>(r >> 16);  // 0..180
   const auto frac = static_cast<std::uint32_t>(r & 0xFFFF);
+  const std::int32_t sk = kSinHalf[k], ck = kSinHalf[k + 90];
+  if (frac == 0) return {q30::from_raw(negate_sin ? -sk : sk), q30::from_raw(ck)};
 
-  std::int64_t sk = 0, ck = 0;
-  table_sincos(k, sk, ck);
-  if (frac == 0) {
-    if (negate_sin) sk = -sk;
-    return {q30::from_raw(static_cast<std::int32_t>(sk)), q30::from_raw(static_cast<std::int32_t>(ck))};
-  }
+  // d in radians, Q1.30 (< 1.9e7 < 2^25), and its powers: all non-negative, so rounding is + half.
+  // Every intermediate fits 32 bits (d^2 < 2^20, d^3 < 2^15, d^4 < 2^10); the products are UMULLs.
+  const auto d = static_cast<std::uint32_t>((frac * kFracToRadQ46 + (std::uint64_t{1} << 31)) >> 32);
+  const std::uint32_t d2 = mul30(d, d);
+  const std::uint32_t d3 = mul30(d2, d);
+  const std::uint32_t d4 = mul30(d2, d2);
+  const std::int32_t sin_d = static_cast<std::int32_t>(d) - static_cast<std::int32_t>((d3 + 3u) / 6u);
+  const std::int32_t cos_d =
+      one30 - static_cast<std::int32_t>((d2 + 1u) >> 1) + static_cast<std::int32_t>((d4 + 12u) / 24u);
 
-  // d in radians, Q1.30 (< 1.9e7 raw), and its powers: all non-negative, so rounding is + half.
-  const std::uint64_t d = (frac * kFracToRadQ46 + (std::uint64_t{1} << 31)) >> 32;
-  const std::uint64_t d2 = (d * d + (std::uint64_t{1} << 29)) >> 30;
-  const auto d3 = static_cast<std::uint32_t>((d2 * d + (std::uint64_t{1} << 29)) >> 30);
-  const auto d4 = static_cast<std::uint32_t>((d2 * d2 + (std::uint64_t{1} << 29)) >> 30);
-  const auto sin_d = static_cast<std::int64_t>(d) - static_cast<std::int64_t>((d3 + 3u) / 6u);
-  const std::int64_t cos_d =
-      one30 - static_cast<std::int64_t>((d2 + 1u) >> 1) + static_cast<std::int64_t>((d4 + 12u) / 24u);
-
-  std::int64_t s = detail::shr_round(sk * cos_d + ck * sin_d, 30);
+  std::int64_t s = detail::shr_round(std::int64_t{sk} * cos_d + std::int64_t{ck} * sin_d, 30);
   if (negate_sin) s = -s;
-  const std::int64_t c = detail::shr_round(ck * cos_d - sk * sin_d, 30);
+  const std::int64_t c = detail::shr_round(std::int64_t{ck} * cos_d - std::int64_t{sk} * sin_d, 30);
   return {q30::from_raw(clamp_unit(s)), q30::from_raw(clamp_unit(c))};
 }
 

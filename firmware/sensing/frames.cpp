@@ -82,25 +82,4 @@ Rot3 transpose(const Rot3& r) {
   return t;
 }
 
-// |q16 raw| * |q30 raw| * 3 <= 2^31 * 2^30 * 3 < 2^63: the 64-bit sum cannot overflow.
-Vec3 rot_apply(const Rot3& r, const Vec3& v) {
-  Vec3 out;
-  for (std::size_t i = 0; i < 3; ++i) {
-    Accumulator<16, 30> acc;
-    for (std::size_t k = 0; k < 3; ++k) acc.add(v[k], r.m[i][k]);
-    out[i] = acc.result();
-  }
-  return out;
-}
-
-Vec3 rot_apply_transposed(const Rot3& r, const Vec3& v) {
-  Vec3 out;
-  for (std::size_t i = 0; i < 3; ++i) {
-    Accumulator<16, 30> acc;
-    for (std::size_t k = 0; k < 3; ++k) acc.add(v[k], r.m[k][i]);
-    out[i] = acc.result();
-  }
-  return out;
-}
-
 }  // namespace bf::sensing

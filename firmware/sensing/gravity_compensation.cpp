@@ -10,8 +10,6 @@ namespace {
 using fx::detail::div_round;
 using fx::detail::sat32;
 
-Vec3 force_of(const Wrench6& w) { return {w[0], w[1], w[2]}; }
-Vec3 torque_of(const Wrench6& w) { return {w[3], w[4], w[5]}; }
 Wrench6 join(const Vec3& f, const Vec3& t) { return Wrench6{{f[0], f[1], f[2], t[0], t[1], t[2]}}; }
 
 // r_a * f_b - r_c * f_d in N*m: r in metres (Q1.30), f in N (Q15.16); one 64-bit accumulation,
@@ -50,6 +48,17 @@ GravityModel prepare(const GravityConfig& cfg) {
   m.zero = cfg.zero;
   m.sensor_in_flange = rot_from_abc(cfg.sensor_abc_deg);
   m.belt_t = transpose(rot_from_abc(cfg.belt_abc_deg));
+  m.g_belt = rot_apply(m.belt_t, m.g_base);
+  m.cog_flange_m = rot_apply(m.sensor_in_flange, m.cog_m);
+  // G = -[g_T]x R1^T: row i of [g]x is (0, -g2, g1), (g2, 0, -g0), (-g1, g0, 0).
+  const Vec3& g = m.g_belt;
+  const std::array<Vec3, 3> neg_cross{{{q16::zero(), g[2], -g[1]}, {-g[2], q16::zero(), g[0]}, {g[1], -g[0], q16::zero()}}};
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j) {
+      fx::Accumulator<16, 30> acc;
+      for (std::size_t k = 0; k < 3; ++k) acc.add(neg_cross[i][k], m.belt_t.m[k][j]);
+      m.torque_map[i][j] = acc.result();
+    }
   return m;
 }
 
@@ -72,11 +81,19 @@ Wrench6 compensate_sensor(const GravityModel& m, const Wrench6& raw, const Rot3&
   return c;
 }
 
+// The header's M S_G form: M applied as R1^T (R(A, B, C) (R_fs v)) to the zero-corrected force and
+// torque; the gravity force in T is the constant g_T, its torque G (R(A, B, C) r_F).
+// (The vectors go through memory between the rotations on purpose: fully unrolled into registers,
+// GCC 12 turns the 32 x 32 -> 64 products into 64 x 64 multiplies on the Cortex-M7, +30 %.)
 Wrench6 compensate(const GravityModel& m, const Wrench6& raw, const Pose6& flange_pose) {
-  const Rot3 rs = sensor_rotation(m, flange_pose);
-  const Wrench6 sc = compensate_sensor(m, raw, rs);
-  const Rot3 to_belt = mul(m.belt_t, rs);
-  return join(rot_apply(to_belt, force_of(sc)), rot_apply(to_belt, torque_of(sc)));
+  const Rot3 k = rot_from_pose(flange_pose);
+  const auto to_belt = [&](const Vec3& v) { return rot_apply(m.belt_t, rot_apply(k, rot_apply(m.sensor_in_flange, v))); };
+  const Vec3 f = to_belt({raw[0] - m.zero[0], raw[1] - m.zero[1], raw[2] - m.zero[2]});
+  const Vec3 t = to_belt({raw[3] - m.zero[3], raw[4] - m.zero[4], raw[5] - m.zero[5]});
+  const std::array<q30, 3> r = rot_apply(k, m.cog_flange_m);
+  const Vec3 tg = rot_apply(m.torque_map, r);
+  const Vec3& g = m.g_belt;
+  return Wrench6{{f[0] - g[0], f[1] - g[1], f[2] - g[2], t[0] - tg[0], t[1] - tg[1], t[2] - tg[2]}};
 }
 
 }  // namespace bf::sensing

@@ -16,8 +16,16 @@
 // The 12 identified parameters: S_F_zero (6), g, (x, y, z), phi, varphi (host-tools/lib/calib).
 //
 // Config/derived split: GravityConfig holds the parameters in engineering units; prepare() turns
-// them once into a GravityModel (base gravity vector, fixed rotations) so the per-cycle work is
-// one KUKA rotation (3 sincos), a 3x3 product and four 3-vector rotations.
+// them once into a GravityModel (base gravity vector, fixed rotations, gravity and lever arm in the
+// frames where they are constant) so the per-cycle work of compensate() is one KUKA rotation
+// (3 sincos) and eight 3-vector rotations, no 3x3 product:
+//   T_F_c = M (S_F - S_F_zero) - M S_G,   M = R1^T R(A, B, C) R_fs,
+//   M S_G = (g_T, (M r) x g_T) with g_T = R1^T g_B constant (gravity is fixed in the base, and a
+//   rotation preserves the cross product); M r = R1^T R(A, B, C) r_F with r_F = R_fs r constant, so
+//   (M r) x g_T = G (R(A, B, C) r_F) with the constant G = -[g_T]x R1^T ([g]x w = g x w).
+// The same quantity as eq. 3 applied to eq. 1's S_F_c; only the rounding differs (each vector is
+// rounded to Q15.16 after R_fs, R(A, B, C) and R1^T: <= 1.5 LSB more than one rounding; G's
+// entries are Q15.16 N, their rounding adds <= 1.5 LSB * |r| / 1 m to the torque).
 #pragma once
 
 #include <array>
@@ -52,6 +60,9 @@ struct GravityModel {
   Wrench6 zero{};
   Rot3 sensor_in_flange{};  // R_fs
   Rot3 belt_t{};            // R1^T
+  Vec3 g_belt{};                     // g_T = R1^T g_B: the tool's weight in the belt frame, N (constant)
+  std::array<q30, 3> cog_flange_m{};  // r_F = R_fs r: the centre of gravity in the flange frame, m (Q1.30)
+  std::array<Vec3, 3> torque_map{};   // G = -[g_T]x R1^T, N (Q15.16): gravity torque in T = G R(A, B, C) r_F
 };
 
 // Derives the per-cycle model. Call validate() first: prepare() clamps nothing.

@@ -117,11 +117,14 @@ void check_hash(const char* what, std::uint64_t expected, std::uint64_t actual) 
 
 // The constants every build must reproduce (first computed on x86-64 -O0 and on Cortex-M7 -O2
 // under QEMU: identical). History: dual fuzzy PID moved with fbc07e5 (Table 1 centre retune;
-// host and target agreed on the new value).
-constexpr std::uint64_t kGoldenDualFuzzyPid = 0xa03f2c83f2014d22ull;
+// host and target agreed on the new value). Instruction-budget work (docs/mcu.md): dual fuzzy PID
+// moved when inference became one rounding over the 4 firing rules (FiringRules) instead of three
+// lerps; gravity when compensate() became M (S_F - zero) - M S_G with constant g_T (fewer, other
+// roundings). Trig and fixed-gain PID stayed bit-identical through the same work.
+constexpr std::uint64_t kGoldenDualFuzzyPid = 0x48e2a6236e81c523ull;
 constexpr std::uint64_t kGoldenFixedGainPid = 0x8f0b7211f35ab843ull;
 constexpr std::uint64_t kGoldenTrig = 0x32a1f1a32d75de72ull;
-constexpr std::uint64_t kGoldenGravity = 0x70399e2dcb1878b4ull;
+constexpr std::uint64_t kGoldenGravity = 0x36f66fd3d20de5ccull;
 
 }  // namespace
 
