@@ -15,6 +15,7 @@
 #include <compare>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace bf::fx {
 
@@ -22,11 +23,40 @@ namespace detail {
 // Not constexpr: calling it from a consteval literal makes an out-of-range literal a compile error.
 inline void literal_out_of_range() {}
 // Written for the Cortex-M7's code: "fits" is one compare of the high word with the low word's sign
-// (the common case falls through), instead of two 64-bit compares.
+// (the common case falls through), instead of two 64-bit compares. (Not `int64_t{lo} == v`: from
+// that GCC 12 concludes the result IS v and multiplies it later as a 64-bit value, 64 x 64.)
 constexpr std::int32_t sat32(std::int64_t v) {
   const auto lo = static_cast<std::int32_t>(v);
-  if (std::int64_t{lo} == v) [[likely]] return lo;
-  return v < 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
+  const auto hi = static_cast<std::int32_t>(v >> 32);
+  if (hi == (lo >> 31)) [[likely]] return lo;
+  return hi < 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
+}
+// a * b as int64, and acc + a * b. On the Cortex-M (Thumb-2, DSP extension) these are one SMULL /
+// SMLAL: GCC 12 often emits a 64 x 64 multiply instead (sign words, MUL, MLA, UMULL: 4-5
+// instructions) when the widened operand is used more than once, so the target gets the
+// instruction by name. Compile-time evaluation and every other machine take the plain expression;
+// both are the exact product, so results are identical everywhere (golden vectors).
+constexpr std::int64_t mul64(std::int32_t a, std::int32_t b) {
+#if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__)
+  if (!std::is_constant_evaluated()) {
+    std::uint32_t lo = 0;
+    std::int32_t hi = 0;
+    asm("smull %0, %1, %2, %3" : "=r"(lo), "=r"(hi) : "r"(a), "r"(b));
+    return static_cast<std::int64_t>((static_cast<std::uint64_t>(static_cast<std::uint32_t>(hi)) << 32) | lo);
+  }
+#endif
+  return std::int64_t{a} * b;
+}
+constexpr std::int64_t mac64(std::int64_t acc, std::int32_t a, std::int32_t b) {
+#if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__)
+  if (!std::is_constant_evaluated()) {
+    auto lo = static_cast<std::uint32_t>(acc);
+    auto hi = static_cast<std::int32_t>(acc >> 32);
+    asm("smlal %0, %1, %2, %3" : "+r"(lo), "+r"(hi) : "r"(a), "r"(b));
+    return static_cast<std::int64_t>((static_cast<std::uint64_t>(static_cast<std::uint32_t>(hi)) << 32) | lo);
+  }
+#endif
+  return acc + std::int64_t{a} * b;
 }
 // v / 2^s rounded to nearest, ties away from zero; s in [1, 62]; v + 2^(s-1) must not overflow.
 // Branch-free form of  v >= 0 ? (v + half) >> s : -((-v + half) >> s):  for v < 0,
@@ -121,7 +151,7 @@ class Fixed {
   }
   friend constexpr Fixed operator-(Fixed a) { return from_raw(detail::sat32(-std::int64_t{a.raw_})); }
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
-    return from_raw(detail::sat32(detail::shr_round(std::int64_t{a.raw_} * b.raw_, F)));
+    return from_raw(detail::sat32(detail::shr_round(detail::mul64(a.raw_, b.raw_), F)));
   }
   friend constexpr Fixed operator/(Fixed a, Fixed b) {
     if (b.raw_ == 0) return a.raw_ > 0 ? max() : (a.raw_ < 0 ? min() : zero());
@@ -168,7 +198,7 @@ using q30 = Fixed<30>;
 // Mixed product: a (any format) times a Q1.30 factor (sine, cosine, rotation entry), result in a's format.
 template <int F>
 constexpr Fixed<F> mul(Fixed<F> a, q30 b) {
-  return Fixed<F>::from_raw(detail::sat32(detail::shr_round(std::int64_t{a.raw()} * b.raw(), 30)));
+  return Fixed<F>::from_raw(detail::sat32(detail::shr_round(detail::mul64(a.raw(), b.raw()), 30)));
 }
 
 template <int F>
@@ -188,7 +218,7 @@ constexpr Fixed<F> max_of(Fixed<F> a, Fixed<F> b) { return a < b ? b : a; }
 template <int F, int G = F>
 class Accumulator {
  public:
-  constexpr void add(Fixed<F> a, Fixed<G> b) { acc_ += std::int64_t{a.raw()} * b.raw(); }
+  constexpr void add(Fixed<F> a, Fixed<G> b) { acc_ = detail::mac64(acc_, a.raw(), b.raw()); }
   constexpr Fixed<F> result() const { return Fixed<F>::from_raw(detail::sat32(detail::shr_round(acc_, G))); }
 
  private:
