@@ -20,5 +20,6 @@ if(TARGET host_tests)
   add_dependencies(host_tests beltforced)
 endif()
 if(TARGET vcan_tests)
-  add_dependencies(vcan_tests beltforced)
+  # the real-time cell test runs `beltforce sim cell --realtime`, which starts beltforced
+  add_dependencies(vcan_tests beltforced beltforce)
 endif()

@@ -1,11 +1,17 @@
 // `beltforce sim cell`: the whole grinding cell on a desk (docs/cell-simulation.md).
+#include <net/if.h>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include "host-tools/beltforce/sim_dispatch.hpp"
 #include "host-tools/lib/cell_sim/cell_run.hpp"
+#include "host-tools/lib/cell_sim/realtime_cell.hpp"
 #include "host-tools/lib/cell_sim/report.hpp"
 
 namespace {
@@ -13,6 +19,7 @@ namespace {
 const char* kUsage =
     "usage: beltforce sim cell [--scenario FILE] [--out DIR] [--controllers LIST] [--speed-gain on|off|both]\n"
     "                          [--seed N] [--model firmware|direct] [--quiet]\n"
+    "       beltforce sim cell --realtime [--can IFACE] [--beltforced PATH] [--relaxed-limits] [...]\n"
     "Runs the firmware's cell loop (state machine, supervisor, dual fuzzy PID, speed gain loop,\n"
     "gravity compensation) in lockstep with a robot, sensor and grinding-process model: approach,\n"
     "first contact, a grinding pass along a blade profile, retract. Every controller of the scenario\n"
@@ -22,7 +29,27 @@ const char* kUsage =
     "  --controllers L   comma list of dual, fc1, traditional, pid_a, pid_b (overrides the scenario)\n"
     "  --speed-gain X    on, off or both (overrides the scenario)\n"
     "  --model M         firmware (default): app::Cell, ATI driver on virtual CAN vs the NETCANOEM\n"
-    "                    emulator, RSI link vs the KUKA emulator; direct: the cell loop called directly\n";
+    "                    emulator, RSI link vs the KUKA emulator; direct: the cell loop called directly\n"
+    "Real time (beltforced as a separate process, over SocketCAN and UDP; needs a CAN interface):\n"
+    "  --realtime        start beltforced, play robot (UDP 127.0.0.1, RSI cycle of the scenario), sensor (CAN)\n"
+    "                    and PLC (SDO commands, TPDO telemetry) around it in real time; also writes\n"
+    "                    realtime.txt and the beltforced logs; exit 1 when a run did not complete cleanly\n"
+    "  --can IFACE       the CAN interface beltforced and the sensor emulator share (default vcan0)\n"
+    "  --beltforced PATH the daemon (default: beltforced next to this beltforce binary)\n"
+    "  --relaxed-limits  widen beltforced's time limits for an emulated machine (the TCG VM)\n"
+    "  --rt-priority N   SCHED_FIFO priority of robot and beltforced, sensor N+10, where permitted\n"
+    "                    (default 80; 0: none)\n"
+    "  No CAN here (exit 3)? Run it in the VM of tests/vm (docs/vcan-vm.md):\n"
+    "    tests/vm/vcan-run.sh -- build/host/bin/beltforce sim cell --realtime --can vcan0 --relaxed-limits \\\n"
+    "        --scenario host-tools/scenarios/realtime-short.scn --out out/cell-rt\n"
+    "Exit codes: 0 ok, 1 a real-time run failed, 2 bad arguments or scenario, 3 real time impossible here.\n";
+
+// beltforced next to this executable (both land in build/<preset>/bin).
+std::string default_beltforced() {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("beltforced") : (self.parent_path() / "beltforced").string();
+}
 
 void progress(std::size_t done, std::size_t total, const std::string& what) {
   const int width = 30;
@@ -35,7 +62,9 @@ void progress(std::size_t done, std::size_t total, const std::string& what) {
 int run_sim_cell(const bf::cli::Args& args) {
   std::string scenario_path = std::string(BF_SOURCE_DIR) + "/host-tools/scenarios/default.scn";
   std::string out = "out/cell", controllers, speed_gain, seed, model;
-  bool quiet = false;
+  bool quiet = false, realtime = false;
+  bf::cellsim::RealtimeOptions rt;
+  rt.beltforced = default_beltforced();
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto next = [&]() -> std::string {
@@ -52,6 +81,20 @@ int run_sim_cell(const bf::cli::Args& args) {
     else if (a == "--seed") seed = next();
     else if (a == "--model") model = next();
     else if (a == "--quiet") quiet = true;
+    else if (a == "--realtime") realtime = true;
+    else if (a == "--can") rt.can_interface = next();
+    else if (a == "--beltforced") rt.beltforced = next();
+    else if (a == "--relaxed-limits") rt.relaxed_limits = true;
+    else if (a == "--rt-priority") {
+      const std::string v = next();
+      char* end = nullptr;
+      const long p = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || p < 0 || p > 89) {
+        std::fprintf(stderr, "beltforce sim cell: --rt-priority '%s': expected 0..89\n", v.c_str());
+        return 2;
+      }
+      rt.rt_priority = static_cast<int>(p);
+    }
     else {
       std::fprintf(stderr, "beltforce sim cell: unknown argument '%s'\n%s", a.c_str(), kUsage);
       return 2;
@@ -79,18 +122,64 @@ int run_sim_cell(const bf::cli::Args& args) {
     std::fprintf(stderr, "beltforce sim cell: %s\n", e.what());
     return 2;
   }
+  if (realtime) {  // refuse before anything runs: where real time cannot work, say where it can
+    if (if_nametoindex(rt.can_interface.c_str()) == 0) {
+      std::fprintf(stderr,
+                   "beltforce sim cell: --realtime: no CAN interface '%s' on this machine (exit 3).\n"
+                   "  With vcan in the kernel: ip link add dev %s type vcan && ip link set up %s\n"
+                   "  Without (this kernel has no CAN): the VM of tests/vm (docs/vcan-vm.md), e.g.\n"
+                   "    tests/vm/setup.sh amd64 && tests/vm/vcan-run.sh -- %s sim cell --realtime --can vcan0 --relaxed-limits \\\n"
+                   "        --scenario host-tools/scenarios/realtime-short.scn --out out/cell-rt\n",
+                   rt.can_interface.c_str(), rt.can_interface.c_str(), rt.can_interface.c_str(),
+                   (std::filesystem::path(rt.beltforced).parent_path() / "beltforce").c_str());
+      return 3;
+    }
+    if (::access(rt.beltforced.c_str(), X_OK) != 0) {
+      std::fprintf(stderr, "beltforce sim cell: --realtime: no beltforced at '%s' (build it: cmake --build <dir> --target beltforced; or --beltforced PATH) (exit 3)\n",
+                   rt.beltforced.c_str());
+      return 3;
+    }
+  }
   std::filesystem::create_directories(out);
+  rt.work_dir = out;
   const auto choices = bf::cellsim::controllers_of(sc);
   std::vector<bf::cellsim::RunResult> runs;
+  std::vector<bf::cellsim::RealtimeFacts> facts;
   for (std::size_t i = 0; i < choices.size(); ++i) {
     if (!quiet) progress(i, choices.size(), choices[i].label);
-    runs.push_back(bf::cellsim::run_cell(sc, profile, choices[i]));
+    if (!realtime) {
+      runs.push_back(bf::cellsim::run_cell(sc, profile, choices[i]));
+      continue;
+    }
+    try {
+      facts.emplace_back();
+      runs.push_back(bf::cellsim::run_cell_realtime(sc, profile, choices[i], rt, facts.back()));
+    } catch (const bf::cellsim::RealtimeError& e) {
+      std::fprintf(stderr, "\nbeltforce sim cell: --realtime (%s): %s (exit 3)\n", choices[i].label.c_str(), e.what());
+      return 3;
+    }
   }
   if (!quiet) progress(choices.size(), choices.size(), "done");
-  const std::string summary = bf::cellsim::write_report(sc, runs, out);
-  std::printf("%s\nwritten to %s/: summary.md, force-pass.png, gains.png, removal-depth.png, trace-*.csv\n",
-              summary.c_str(), out.c_str());
-  return 0;
+  std::string summary = bf::cellsim::write_report(sc, runs, out);
+  int rc = 0;
+  if (realtime) {
+    const std::string section = bf::cellsim::realtime_section(runs, facts);
+    std::ofstream(out + "/summary.md", std::ios::app) << section;
+    std::ofstream(out + "/realtime.txt") << bf::cellsim::realtime_keyvalues(runs, facts);
+    summary += section;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const auto& f = facts[i];
+      if (!runs[i].metrics.completed || f.beltforced_exit != 0 || !f.reached_force) {
+        std::fprintf(stderr, "beltforce sim cell: real-time run '%s' failed: %s, beltforced exit %d, latched fault %u %s (log %s)\n",
+                     runs[i].controller.label.c_str(), runs[i].metrics.completed ? "completed" : "pass not completed",
+                     f.beltforced_exit, f.latched_fault, f.latched_name.c_str(), f.log_path.c_str());
+        rc = 1;
+      }
+    }
+  }
+  std::printf("%s\nwritten to %s/: summary.md, force-pass.png, %sremoval-depth.png, trace-*.csv%s\n", summary.c_str(),
+              out.c_str(), realtime ? "" : "gains.png, ", realtime ? ", realtime.txt, beltforced-*.log" : "");
+  return rc;
 }
 
 const bf::cli::SimRegistration reg{"cell", "the whole grinding cell: firmware + robot, sensor and process models",

@@ -14,7 +14,7 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   cmake --preset host -B "$BUILD" >/dev/null || { echo "run-vcan-suites: configure failed" >&2; exit 1; }
 fi
 # only what the vcan label runs: an unrelated broken target must not hide the SocketCAN results
-cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_bench beltforced ||
+cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_bench beltforced beltforce rsi_latency ||
   { echo "run-vcan-suites: build failed" >&2; exit 1; }
 [ -x "$BUILD/bin/vcan_tests" ] || { echo "run-vcan-suites: $BUILD/bin/vcan_tests missing" >&2; exit 1; }
 

@@ -54,6 +54,7 @@ struct RunMetrics {
 
 struct RunResult {
   ControllerChoice controller;
+  std::string mode = "lockstep";  // or "realtime" (beltforced as a process: no gains in the trace)
   std::vector<CycleRecord> trace;
   std::vector<std::pair<double, double>> removal;  // (s_mm, depth_mm)
   RunMetrics metrics;

@@ -98,7 +98,7 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
       if (r) fig.series.push_back({dir + "/trace-" + run_key(r->controller) + ".csv", 1, 5, r->controller.label, "lines lw 1.5"});
     if (plot::render(fig)) pngs.push_back(fig.png);
   }
-  if (dual) {
+  if (dual && dual->mode != "realtime") {  // real time: the gains are not in beltforced's telemetry
     plot::Figure fig;
     fig.png = dir + "/gains.png";
     fig.title = "Gain adjustments of the dual fuzzy PID (paper Fig. 11); FC2 active where marked";
@@ -175,12 +175,21 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
                 "20000 random poses (+-30 deg) has mean %.4f N and variance %.4f N^2 (paper: -0.1896 N, 0.1918).\n",
                 rest_mean, rest_var);
   md << line;
-  md << "\nSimulated time and speed (lockstep; 'late RSI' above is the robot emulator's count of replies that missed "
-        "their cycle in virtual time):\n\n| run | simulated s | wall s | CPU s | faster than real time (wall) | (CPU) |\n|---|---|---|---|---|---|\n";
+  const bool realtime = !runs.empty() && runs[0].mode == "realtime";
+  if (realtime)
+    md << "\nCell time and wall time (real time; 'late RSI' above is the robot emulator's count of cycles without an "
+          "in-time reply, its <Delay>):\n\n| run | cell s | wall s (incl. start-up) | CPU s of the emulators | wall / cell | CPU / cell |\n|---|---|---|---|---|---|\n";
+  else
+    md << "\nSimulated time and speed (lockstep; 'late RSI' above is the robot emulator's count of replies that missed "
+          "their cycle in virtual time):\n\n| run | simulated s | wall s | CPU s | faster than real time (wall) | (CPU) |\n|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     const auto& m = r.metrics;
-    std::snprintf(line, sizeof line, "| %s | %.2f | %.3f | %.3f | %.0fx | %.0fx |\n", r.controller.label.c_str(), m.sim_s,
-                  m.wall_s, m.cpu_s, m.wall_s > 0 ? m.sim_s / m.wall_s : 0.0, m.cpu_s > 0 ? m.sim_s / m.cpu_s : 0.0);
+    if (realtime)
+      std::snprintf(line, sizeof line, "| %s | %.2f | %.3f | %.3f | %.2f | %.3f |\n", r.controller.label.c_str(), m.sim_s,
+                    m.wall_s, m.cpu_s, m.sim_s > 0 ? m.wall_s / m.sim_s : 0.0, m.sim_s > 0 ? m.cpu_s / m.sim_s : 0.0);
+    else
+      std::snprintf(line, sizeof line, "| %s | %.2f | %.3f | %.3f | %.0fx | %.0fx |\n", r.controller.label.c_str(), m.sim_s,
+                    m.wall_s, m.cpu_s, m.wall_s > 0 ? m.sim_s / m.wall_s : 0.0, m.cpu_s > 0 ? m.sim_s / m.cpu_s : 0.0);
     md << line;
   }
   md << "\nPlots:";

@@ -341,7 +341,11 @@ void collect(hal::UdpLink& link, RobotEmulator& emu, const UdpRunOptions& o, std
         ++foreign;
         continue;
       }
-      const ReplyVerdict v = emu.on_reply(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
+      ReplyVerdict v;
+      {
+        std::unique_lock<std::mutex> g = o.guard ? std::unique_lock<std::mutex>(*o.guard) : std::unique_lock<std::mutex>();
+        v = emu.on_reply(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
+      }
       if (v == ReplyVerdict::Accepted) {
         if (o.record_latency) s.latency_ns.push_back(t - t_send);
         return;
@@ -373,6 +377,7 @@ RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
   RobotSummary s;
   if (o.record_latency) s.latency_ns.reserve(o.cycles);
   std::uint64_t foreign = 0, slips = 0;
+  auto lock = [&o] { return o.guard ? std::unique_lock<std::mutex>(*o.guard) : std::unique_lock<std::mutex>(); };
   auto send = [&](const std::string& p) {
     return link.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(p.data()), p.size()), o.sensor);
   };
@@ -380,7 +385,12 @@ RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
   if (emu.config().old_rsi_greeting) {
     sleep_until(t_next);
     const std::uint64_t t = clock.now_ns();
-    send(emu.next_packet());
+    std::string g;
+    {
+      auto l = lock();
+      g = emu.next_packet();
+    }
+    send(g);
     collect(link, emu, o, t, t + window_ns, s, foreign);
     t_next += cycle_ns;
   }
@@ -391,9 +401,21 @@ RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
       ++slips;
       t_next = t_send;
     }
-    send(emu.next_packet());
-    collect(link, emu, o, t_send, t_next + window_ns, s, foreign);
-    emu.end_cycle();
+    std::string pkt;
+    {
+      auto l = lock();
+      if (o.before_cycle) o.before_cycle(k);
+      if (!emu.running()) break;  // the hook ended the run
+      pkt = emu.next_packet();
+    }
+    const std::uint64_t t_tx = o.before_cycle ? clock.now_ns() : t_send;  // latency excludes the hook
+    send(pkt);
+    collect(link, emu, o, t_tx, t_next + window_ns, s, foreign);
+    {
+      auto l = lock();
+      emu.end_cycle();
+      if (o.after_cycle) o.after_cycle(k);
+    }
     t_next += cycle_ns;
   }
   emu.finish();

@@ -20,6 +20,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -133,6 +134,12 @@ struct UdpRunOptions {
   double reply_window = 1.0;   // fraction of the cycle a reply may take
   bool record_latency = false;
   bool realtime_priority = false;  // try SCHED_FIFO (needs CAP_SYS_NICE; silently skipped otherwise)
+  // The real-time cell (cell_sim/realtime_cell): the world around the robot moves with it. Called
+  // on the robot's thread: before_cycle(k) before cycle k's packet is made, after_cycle(k) after
+  // its end_cycle. `guard`, when set, is held around every call into the emulator and the hooks
+  // (a sensor thread reads the robot's pose).
+  std::function<void(std::uint64_t)> before_cycle, after_cycle;
+  std::mutex* guard = nullptr;
 };
 // Throws std::runtime_error when the socket cannot be opened.
 RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o);

@@ -1,0 +1,444 @@
+#include "host-tools/lib/cell_sim/realtime_cell.hpp"
+
+#include <net/if.h>
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "firmware/app/cell_config_check.hpp"
+#include "firmware/params/param_node.hpp"
+#include "firmware/params/param_record.hpp"
+#include "firmware/params/param_set.hpp"
+#include "hal/linux/file_param_store.hpp"
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/socketcan_port.hpp"
+#include "hal/linux/udp_link.hpp"
+#include "host-tools/lib/cell_sim/cell_world.hpp"
+#include "host-tools/lib/cell_sim/child_process.hpp"
+#include "host-tools/lib/cell_sim/pass_program.hpp"
+#include "host-tools/lib/cell_sim/report.hpp"
+
+namespace bf::cellsim {
+
+namespace {
+
+constexpr std::uint32_t kLoopback = 0x7F000001;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The fields the controller choice and the scenario set must survive the parameter record: a
+// table that cannot carry one of them would make the real-time run a different cell.
+void check_round_trip(const app::CellConfig& want, const app::CellConfig& got) {
+  auto same = [](fx::q16 a, fx::q16 b) { return a.raw() == b.raw(); };
+  bool ok = want.pid.mode == got.pid.mode && same(want.pid.base.kp, got.pid.base.kp) && same(want.pid.base.ki, got.pid.base.ki) &&
+            same(want.pid.base.kd, got.pid.base.kd) && want.speed_gain.enabled == got.speed_gain.enabled &&
+            want.cycle_us == got.cycle_us && same(want.f_ref_n, got.f_ref_n) &&
+            same(want.f_ref_ramp_n_per_s, got.f_ref_ramp_n_per_s) && same(want.max_total_mm, got.max_total_mm) &&
+            same(want.contact_stiffness_n_per_mm, got.contact_stiffness_n_per_mm) &&
+            same(want.gravity.weight_n, got.gravity.weight_n);
+  for (std::size_t i = 0; i < 6; ++i) ok = ok && same(want.gravity.zero[i], got.gravity.zero[i]);
+  if (!ok) throw RealtimeError("the parameter record does not carry this cell configuration unchanged");
+}
+
+void write_param_record(const params::ParamSet& ps, const std::string& path) {
+  std::vector<std::uint8_t> rec(params::kMaxRecord);
+  const std::size_t n = params::encode_record(ps, 1, rec);
+  if (n == 0) throw RealtimeError("cannot encode the parameter record");
+  params::ParamSet back = params::default_param_set();
+  const params::LoadResult lr = params::decode_record(std::span<const std::uint8_t>(rec.data(), n), back);
+  if (lr.status != params::RecordStatus::Ok) throw RealtimeError("the parameter record does not decode");
+  check_round_trip(ps.cell, back.cell);
+  hal::FileParamStore store(path);
+  if (store.save(std::span<const std::uint8_t>(rec.data(), n)) != hal::IoResult::Ok)
+    throw RealtimeError("cannot write " + path + ": " + store.error());
+}
+
+std::uint16_t free_udp_port() {
+  hal::UdpLink probe;
+  if (!probe.open(hal::Endpoint{kLoopback, 0})) throw RealtimeError("no UDP port on 127.0.0.1: " + probe.error());
+  return probe.local().port;
+}
+
+std::int32_t le32(const std::array<std::uint8_t, 8>& d, std::size_t at) {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(d[at]) | static_cast<std::uint32_t>(d[at + 1]) << 8 |
+                                   static_cast<std::uint32_t>(d[at + 2]) << 16 | static_cast<std::uint32_t>(d[at + 3]) << 24);
+}
+unsigned le16(const std::array<std::uint8_t, 8>& d, std::size_t at) { return d[at] | static_cast<unsigned>(d[at + 1]) << 8; }
+
+// What the PLC knows about the coprocessor: its CAN telemetry.
+struct Telemetry {
+  app::CellState state = app::CellState::Idle;
+  unsigned latched = 0;
+  double force_n = 0, correction_mm = 0;
+  Fault new_fault = Fault::None;  // first EMCY since the last cycle
+};
+
+hal::CanFrame sdo_write_u8(std::uint8_t node, std::uint16_t index, std::uint8_t value) {
+  hal::CanFrame f;
+  f.id = 0x600u + node;
+  f.dlc = 8;
+  f.data = {0x2F, static_cast<std::uint8_t>(index & 0xFF), static_cast<std::uint8_t>(index >> 8), 0, value, 0, 0, 0};
+  return f;
+}
+
+std::uint16_t command_index(app::CommandKind k) {
+  switch (k) {
+    case app::CommandKind::Enable: return 0x2010;
+    case app::CommandKind::Approach: return 0x2011;
+    case app::CommandKind::Retract: return 0x2012;
+    case app::CommandKind::Reset: return 0x2013;
+    case app::CommandKind::Tare: return 0x2014;
+    default: return 0;
+  }
+}
+
+// The last value of `key=` in `text` (beltforced's final report), or 0.
+unsigned last_uint(const std::string& text, const std::string& key) {
+  const auto at = text.rfind(key + "=");
+  return at == std::string::npos ? 0u : static_cast<unsigned>(std::strtoul(text.c_str() + at + key.size() + 1, nullptr, 10));
+}
+std::string last_word(const std::string& text, const std::string& key) {
+  const auto at = text.rfind(key);
+  if (at == std::string::npos) return "?";
+  const auto b = at + key.size();
+  return text.substr(b, text.find_first_of(" ;\n", b) - b);
+}
+
+void set_fifo(int prio) {
+  if (prio <= 0) return;
+  sched_param sp{};
+  sp.sched_priority = prio;
+  (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // silently not permitted on a desk
+}
+
+}  // namespace
+
+RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& choice,
+                            const RealtimeOptions& o, RealtimeFacts& facts) {
+  if (if_nametoindex(o.can_interface.c_str()) == 0) throw RealtimeError("no CAN interface '" + o.can_interface + "'");
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
+  RunResult res;
+  res.controller = choice;
+  res.mode = "realtime";
+  facts = RealtimeFacts{};
+  facts.relaxed_limits = o.relaxed_limits;
+
+  CellWorld world(sc, profile);
+  emulators::AtiEmulatorConfig ecfg;
+  ecfg.model_bus_timing = false;  // vcan has no bus time; answer as soon as the request is read
+  ecfg.turnaround_ns = 0;
+
+  // --- beltforced's configuration: the lockstep cell's, as a parameter record ---
+  params::ParamSet ps = params::default_param_set();
+  ps.cell = world.firmware_config(cell_config_for(sc, choice), ecfg);
+  ps.canopen.tpdo1_period_ms = ps.canopen.tpdo2_period_ms = static_cast<std::uint16_t>(sc.cycle_ms);
+  if (o.relaxed_limits) {
+    ps.cell.force_max_age_us = 200'000;
+    ps.cell.sensor_timeout_us = 500'000;
+    ps.cell.rsi_missing_limit_cycles = 100;
+    ps.cell.step_budget_us = 100'000;
+    ps.cell.rsi_late_limit = 1000;
+  }
+  if (const Fault f = app::validate(ps.cell); f != Fault::None)
+    throw RealtimeError("the cell configuration is invalid (fault " + std::to_string(static_cast<int>(f)) + ")");
+  const std::uint8_t node = ps.canopen.node_id;
+  const std::string key = run_key(choice);
+  const std::string param_path = o.work_dir + "/beltforced-params-" + key + ".bin";
+  write_param_record(ps, param_path);
+
+  // --- the bus: the sensor's socket and the PLC's ---
+  hal::SocketCanPort sensor_can, plc;
+  if (!sensor_can.open(o.can_interface)) throw RealtimeError("CAN " + o.can_interface + ": " + sensor_can.error());
+  if (!plc.open(o.can_interface)) throw RealtimeError("CAN " + o.can_interface + ": " + plc.error());
+  {
+    const hal::CanFilter sf[] = {sensing::ati::base_filter(ecfg.base_id)};
+    const hal::CanFilter pf[] = {{params::kTpdo1Base + node, 0x7FF},
+                                 {params::kTpdo2Base + node, 0x7FF},
+                                 {params::kEmcyBase + node, 0x7FF},
+                                 {0x580u + node, 0x7FF}};
+    if (sensor_can.set_filters(sf) != hal::IoResult::Ok || plc.set_filters(pf) != hal::IoResult::Ok)
+      throw RealtimeError("CAN " + o.can_interface + ": setting the acceptance filters failed");
+  }
+
+  // --- the world, shared by the robot thread (this one) and the sensor thread ---
+  std::mutex mu;
+  const hal::MonotonicClock clock;
+  const std::uint64_t t0 = clock.now_ns();
+  auto now_s = [&] { return static_cast<double>(clock.now_ns() - t0) * 1e-9; };
+  double t_world = 0;
+  const double sub_s = sc.cycle_ms / 1000.0 / 16;  // the lockstep mode's sub-step
+  auto advance_to = [&](double t) {                  // caller holds mu
+    while (t_world < t) {
+      const double h = std::min(sub_s, t - t_world);
+      world.advance(h);
+      t_world += h;
+    }
+  };
+  emulators::AtiSensorEmulator sensor(ecfg, [&](double) {
+    advance_to(now_s());
+    return world.sensor_now();
+  });
+  std::atomic<bool> stop_sensor{false};
+  std::thread sensor_thread([&] {
+    set_fifo(o.rt_priority > 0 ? std::min(99, o.rt_priority + 10) : 0);  // the sensor is separate hardware
+    pollfd pf{sensor_can.fd(), POLLIN, 0};
+    while (!stop_sensor.load()) {
+      poll(&pf, 1, 1);  // blocks: a busy loop would starve a one-CPU VM
+      std::lock_guard<std::mutex> g(mu);
+      sensor.pump(sensor_can, clock.now_ns() - t0);
+    }
+  });
+  struct JoinSensor {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~JoinSensor() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join_sensor{stop_sensor, sensor_thread};
+
+  // --- beltforced ---
+  const std::uint16_t port = free_udp_port();
+  std::vector<std::string> argv{o.beltforced, "--can", o.can_interface, "--robot", "127.0.0.1", "--rsi-bind",
+                                "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", param_path};
+  if (o.rt_priority > 0) argv.insert(argv.end(), {"--rt-priority", std::to_string(o.rt_priority)});
+  else argv.push_back("--no-realtime");
+  if (o.relaxed_limits) argv.insert(argv.end(), {"--sensor-timeout-ms", "50"});
+  facts.log_path = o.work_dir + "/beltforced-" + key + ".log";
+  ChildProcess daemon(argv, facts.log_path);
+  if (!daemon.wait_for_log("serving RSI", o.startup_timeout_ms))
+    throw RealtimeError("beltforced did not start (log " + facts.log_path + "):\n" + daemon.log());
+  if (daemon.log().find("parameters from") == std::string::npos)
+    throw RealtimeError("beltforced did not load " + param_path + ":\n" + daemon.log());
+  hal::CanFrame nmt;
+  nmt.id = 0;
+  nmt.dlc = 2;
+  nmt.data[0] = 0x01;  // NMT start: operational, the TPDOs flow
+  nmt.data[1] = node;
+  if (plc.send(nmt) != hal::IoResult::Ok) throw RealtimeError("CAN: NMT start not sent");
+  // The driver's start-up sequence (calibration, matrix, counts), then samples at 1 kHz.
+  for (int waited = 0;; waited += 10) {
+    {
+      std::lock_guard<std::mutex> g(mu);
+      if (sensor.stats().sg_answers >= 100) break;
+    }
+    if (waited > o.startup_timeout_ms || !daemon.running())
+      throw RealtimeError("beltforced's sensor driver did not reach the sampling state (log " + facts.log_path + "):\n" +
+                          daemon.log());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  // --- the robot program in real time ---
+  PassProgram program(sc, profile, res);
+  Telemetry tel;
+  auto drain_plc = [&] {
+    hal::CanFrame f;
+    while (plc.receive(f) == hal::IoResult::Ok) {
+      if (f.id == params::kTpdo1Base + node && f.dlc == 8) {
+        ++facts.tpdo1;
+        tel.force_n = le32(f.data, 0) / 65536.0;
+        tel.correction_mm = le32(f.data, 4) / 65536.0;
+      } else if (f.id == params::kTpdo2Base + node && f.dlc == 8) {
+        ++facts.tpdo2;
+        tel.state = static_cast<app::CellState>(f.data[0]);
+        tel.latched = le16(f.data, 2);
+      } else if (f.id == params::kEmcyBase + node && f.dlc == 8) {
+        const unsigned fault = le16(f.data, 3);
+        if (fault != 0) {
+          ++facts.emcy_faults;
+          if (tel.new_fault == Fault::None) tel.new_fault = static_cast<Fault>(fault);
+        }
+      } else if (f.id == 0x580u + node) {
+        if (f.data[0] == 0x60) ++facts.sdo_ok;
+        else if (f.data[0] == 0x80) ++facts.sdo_aborts;
+      }
+    }
+  };
+  emu::RobotEmulator& robot = world.robot();
+  double f_true = 0, correction_before = 0;
+  std::uint64_t late_before = 0, stop_at = 0;
+  bool in_program = false, stop_sent = false;
+  const auto grace_cycles = static_cast<std::uint64_t>(1000 / sc.cycle_ms);  // 1 s for the final <Stop>
+  emu::UdpRunOptions uo;
+  uo.sensor = hal::Endpoint{kLoopback, port};
+  uo.record_latency = true;
+  uo.realtime_priority = o.rt_priority > 0;
+  uo.cycles = static_cast<std::uint64_t>((8.0 + profile.length_mm() / sc.feed_speed_mm_s + sc.dwell_s) * 1000 / sc.cycle_ms) +
+              2 * grace_cycles;
+  uo.guard = &mu;
+  uo.before_cycle = [&](std::uint64_t k) {
+    drain_plc();
+    in_program = !program.done();
+    if (in_program) {
+      const app::Command cmd = program.command();
+      if (cmd.kind != app::CommandKind::None && command_index(cmd.kind) != 0)
+        (void)plc.send(sdo_write_u8(node, command_index(cmd.kind), 1));  // answered asynchronously (drain_plc)
+      f_true = world.begin_cycle(program.s_mm(), program.b_deg());
+      late_before = robot.counters().late;
+      correction_before = tel.correction_mm;
+    } else if (!stop_sent) {  // program over: safe stop, the next reply carries <Stop>1</Stop>
+      daemon.signal(SIGTERM);
+      stop_sent = true;
+      stop_at = k;
+    } else if (k > stop_at + grace_cycles) {
+      robot.finish();
+    }
+  };
+  uo.after_cycle = [&](std::uint64_t) {
+    advance_to(now_s());
+    drain_plc();
+    if (!in_program) return;
+    CycleObservation c;
+    c.state = tel.state;
+    c.fault = tel.new_fault;
+    tel.new_fault = Fault::None;
+    c.f_meas = tel.force_n;
+    c.f_ref_now = kNaN;  // the ramped reference is not in the telemetry
+    c.f_true = f_true;
+    c.correction_mm = tel.correction_mm - correction_before;
+    c.u_limit_mm = kNaN;
+    c.kp = c.ki = c.kd = c.dkp = c.dki = c.dkd = c.lambda_p = c.lambda_d = kNaN;
+    c.late = robot.counters().late != late_before;
+    program.record(c, world.process());
+  };
+  const emu::RobotSummary sum = emu::run_udp(robot, uo);
+  if (!stop_sent) daemon.signal(SIGTERM);  // the robot stopped by itself (Timeout, POSCORR)
+  facts.beltforced_exit = daemon.wait(3000);
+  if (facts.beltforced_exit < 0) {
+    daemon.signal(SIGKILL);
+    daemon.wait(1000);
+  }
+  {
+    std::lock_guard<std::mutex> g(mu);
+    facts.sensor_requests = sensor.stats().requests;
+    facts.sensor_answers = sensor.stats().sg_answers;
+  }
+
+  RunMetrics& m = res.metrics;
+  m.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  m.cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  program.finish(world.process());
+  facts.reached_force = program.reached_force();
+
+  const auto& c = sum.counters;
+  facts.robot_cycles = c.cycles;
+  facts.robot_replies_ok = c.replies_ok;
+  facts.robot_late = c.late;
+  facts.robot_stale = c.stale_ipoc;
+  facts.robot_malformed = c.malformed;
+  facts.robot_wrong_type = c.wrong_type;
+  facts.robot_slips = c.sender_slips;
+  facts.robot_stop = emu::to_string(sum.stop);
+  facts.rtt_p50_us = static_cast<double>(emu::percentile(sum.latency_ns, 0.5)) / 1e3;
+  facts.rtt_p99_us = static_cast<double>(emu::percentile(sum.latency_ns, 0.99)) / 1e3;
+  facts.rtt_p999_us = static_cast<double>(emu::percentile(sum.latency_ns, 0.999)) / 1e3;
+  facts.rtt_max_us = static_cast<double>(emu::percentile(sum.latency_ns, 1.0)) / 1e3;
+
+  const std::string log = daemon.log();
+  const auto stopped = log.rfind("beltforced: stopped");
+  const std::string fin = stopped == std::string::npos ? std::string() : log.substr(stopped);
+  facts.loop_cycles = last_uint(fin, "loop: cycles");
+  facts.loop_late = last_uint(fin, "late_replies");
+  {
+    const auto at = fin.rfind("(budget ");
+    facts.loop_budget_us = at == std::string::npos ? 0u : static_cast<unsigned>(std::strtoul(fin.c_str() + at + 8, nullptr, 10));
+  }
+  facts.loop_gaps = last_uint(fin, "gaps");
+  facts.loop_missed = last_uint(fin, "missed_cycles");
+  {  // "reply latency us: last=.. mean=.. max=..": the max after mean (not the packet interval's)
+    const auto at = fin.rfind("mean=");
+    facts.loop_max_us = at == std::string::npos ? 0u : last_uint(fin.substr(at, fin.find(';', at) - at), "max");
+  }
+  facts.loop_p50 = last_word(fin, "p50<=");
+  facts.loop_p99 = last_word(fin, "p99<=");
+  facts.rsi_missing_ipoc = last_uint(fin, "missing_ipoc");
+  facts.rsi_malformed = last_uint(fin, "malformed");
+  facts.robot_delay_total = last_uint(fin, "delay_total");
+  {
+    const auto at = fin.rfind("cell: latched fault ");
+    if (at != std::string::npos) {
+      std::istringstream ls(fin.substr(at + 20));
+      ls >> facts.latched_fault >> facts.latched_name;
+    }
+  }
+  if (fin.empty()) facts.latched_name = "? (beltforced printed no final report)";
+  return res;
+}
+
+std::string realtime_section(const std::vector<RunResult>& runs, const std::vector<RealtimeFacts>& facts) {
+  std::ostringstream md;
+  char line[1024];
+  md << "\n## Real time: beltforced (separate process) over SocketCAN and UDP\n\n"
+        "The robot emulator sent RSI over UDP on 127.0.0.1 in real time; the ATI emulator answered beltforced's "
+        "driver on the CAN interface; commands went as SDO writes, force and state came back as TPDOs (the force "
+        "columns above are beltforced's compensated force as its TPDO1 reports it, one TPDO period behind; the "
+        "gain columns of the traces are empty: the gains are not in the telemetry).\n";
+  if (!facts.empty() && facts[0].relaxed_limits)
+    md << "\n**Relaxed time limits** (emulated machine): sample age 200 ms, sensor timeout 500 ms, RSI missing 100 "
+          "cycles, step budget 100 ms, robot Delay rise 1000, 50 ms per sensor request. Latency figures from a TCG "
+          "VM are emulated, not a real-time claim.\n";
+  md << "\n| run | reached FORCE | robot cycles | replies ok | late (robot's Delay) | stale IPOC | RTT p50 / p99 / p99.9 / max us | "
+        "emulator slips | beltforced cycles | late replies (budget) | gaps / missed cycles | step p50 / p99 / max us | "
+        "latched fault | beltforced exit | TPDO1 / TPDO2 / EMCY | SDO ok / aborts |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < runs.size() && i < facts.size(); ++i) {
+    const RealtimeFacts& f = facts[i];
+    std::snprintf(line, sizeof line,
+                  "| %s | %s | %llu | %llu | %llu | %llu | %.0f / %.0f / %.0f / %.0f | %llu | %u | %u (%u us) | %u / %u | <=%s / <=%s / %u | "
+                  "%u %s | %d | %u / %u / %u | %u / %u |\n",
+                  runs[i].controller.label.c_str(), f.reached_force ? "yes" : "NO", static_cast<unsigned long long>(f.robot_cycles),
+                  static_cast<unsigned long long>(f.robot_replies_ok), static_cast<unsigned long long>(f.robot_late),
+                  static_cast<unsigned long long>(f.robot_stale), f.rtt_p50_us, f.rtt_p99_us, f.rtt_p999_us, f.rtt_max_us,
+                  static_cast<unsigned long long>(f.robot_slips), f.loop_cycles, f.loop_late, f.loop_budget_us, f.loop_gaps,
+                  f.loop_missed, f.loop_p50.c_str(), f.loop_p99.c_str(), f.loop_max_us, f.latched_fault, f.latched_name.c_str(),
+                  f.beltforced_exit, f.tpdo1, f.tpdo2, f.emcy_faults, f.sdo_ok, f.sdo_aborts);
+    md << line;
+  }
+  md << "\nbeltforced logs: ";
+  for (const auto& f : facts) md << "`" << f.log_path << "` ";
+  md << "\n";
+  return md.str();
+}
+
+std::string realtime_keyvalues(const std::vector<RunResult>& runs, const std::vector<RealtimeFacts>& facts) {
+  std::ostringstream s;
+  for (std::size_t i = 0; i < runs.size() && i < facts.size(); ++i) {
+    const RealtimeFacts& f = facts[i];
+    const RunMetrics& m = runs[i].metrics;
+    const std::string k = run_key(runs[i].controller) + ".";
+    s << k << "reached_force=" << (f.reached_force ? 1 : 0) << "\n"
+      << k << "completed=" << (m.completed ? 1 : 0) << "\n"
+      << k << "band_min_n=" << m.band_min << "\n"
+      << k << "band_max_n=" << m.band_max << "\n"
+      << k << "rms_error_n=" << m.rms_error << "\n"
+      << k << "removal_error_pct=" << m.removal_mean_error_pct << "\n"
+      << k << "faults=" << m.fault_count << "\n"
+      << k << "first_fault=" << m.first_fault << "\n"
+      << k << "latched_fault=" << f.latched_fault << "\n"
+      << k << "beltforced_exit=" << f.beltforced_exit << "\n"
+      << k << "robot_stop=" << f.robot_stop << "\n"
+      << k << "robot_cycles=" << f.robot_cycles << "\n"
+      << k << "robot_late=" << f.robot_late << "\n"
+      << k << "rtt_p99_us=" << f.rtt_p99_us << "\n"
+      << k << "beltforced_cycles=" << f.loop_cycles << "\n"
+      << k << "beltforced_late_replies=" << f.loop_late << "\n"
+      << k << "beltforced_missed_cycles=" << f.loop_missed << "\n"
+      << k << "rsi_missing_ipoc=" << f.rsi_missing_ipoc << "\n"
+      << k << "tpdo1=" << f.tpdo1 << "\n"
+      << k << "sdo_aborts=" << f.sdo_aborts << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace bf::cellsim

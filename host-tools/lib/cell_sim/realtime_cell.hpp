@@ -1,0 +1,70 @@
+// The real-time mode of `beltforce sim cell`: the coprocessor is beltforced, a separate process,
+// and this process plays the cell around it in wall-clock time:
+//   * the KUKA robot emulator of the CellWorld sends <Rob> over real UDP (127.0.0.1) every 4 or
+//     12 ms and integrates the RKorr beltforced returns (robot thread, SCHED_FIFO where permitted);
+//   * the ATI NETCANOEM emulator answers beltforced's driver on a SocketCAN interface (vcan0, or a
+//     real bus with a loop-back adapter), its wrench from the same world (sensor thread);
+//   * a PLC on the same bus: NMT start, the program's commands as SDO writes (0x2010 enable,
+//     0x2011 approach, 0x2012 retract), and beltforced's CAN telemetry read back (TPDO1 force and
+//     correction, TPDO2 state and latched fault, EMCY per new fault).
+// The robot program and the metrics are the lockstep mode's (PassProgram), so the same CSV,
+// plots and summary come out, plus the real-time facts below. beltforced gets its cell
+// configuration (controller choice, scenario, the tool's identified gravity parameters) as a
+// parameter record file (--param-file), exactly what a commissioned cell loads at boot.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "host-tools/lib/cell_sim/cell_run.hpp"
+
+namespace bf::cellsim {
+
+struct RealtimeOptions {
+  std::string can_interface = "vcan0";
+  std::string beltforced;    // path of the beltforced executable
+  std::string work_dir;      // parameter records and beltforced logs go here
+  // Emulated machines (the TCG VM): a cycle can stall for tens of ms there. Widens beltforced's
+  // time limits (sample age 200 ms, sensor timeout 500 ms, RSI missing 100 cycles, step budget
+  // 100 ms, robot Delay rise 1000, 50 ms per sensor request); the summary says so.
+  bool relaxed_limits = false;
+  int rt_priority = 80;      // robot thread; the sensor thread runs 10 above (0: no SCHED_FIFO)
+  int startup_timeout_ms = 10000;
+};
+
+// What the real-time run adds to the lockstep metrics.
+struct RealtimeFacts {
+  bool reached_force = false;
+  int beltforced_exit = -1;        // -1: had to be killed
+  std::string log_path;
+  // the robot's view (as the KUKA controller counts)
+  std::uint64_t robot_cycles = 0, robot_replies_ok = 0, robot_late = 0, robot_stale = 0, robot_malformed = 0,
+                robot_wrong_type = 0, robot_slips = 0;
+  std::string robot_stop;
+  double rtt_p50_us = 0, rtt_p99_us = 0, rtt_p999_us = 0, rtt_max_us = 0;
+  // beltforced's own statistics (its final report)
+  unsigned loop_cycles = 0, loop_late = 0, loop_budget_us = 0, loop_gaps = 0, loop_missed = 0, loop_max_us = 0;
+  std::string loop_p50, loop_p99;  // upper bin edges, us
+  unsigned rsi_missing_ipoc = 0, rsi_malformed = 0, robot_delay_total = 0;
+  unsigned latched_fault = 0;
+  std::string latched_name = "?";
+  // the PLC's view over CAN
+  unsigned tpdo1 = 0, tpdo2 = 0, emcy_faults = 0, sdo_ok = 0, sdo_aborts = 0;
+  unsigned sensor_requests = 0, sensor_answers = 0;
+  bool relaxed_limits = false;
+};
+
+struct RealtimeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Runs one controller in real time; throws RealtimeError when the cell cannot be set up (no CAN
+// interface, beltforced does not start, ...).
+RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& c,
+                            const RealtimeOptions& o, RealtimeFacts& facts);
+
+// Markdown section for summary.md and key=value lines (realtime.txt, for tests and scripts).
+std::string realtime_section(const std::vector<RunResult>& runs, const std::vector<RealtimeFacts>& facts);
+std::string realtime_keyvalues(const std::vector<RunResult>& runs, const std::vector<RealtimeFacts>& facts);
+
+}  // namespace bf::cellsim
