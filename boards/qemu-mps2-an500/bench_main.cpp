@@ -203,11 +203,13 @@ int main() {
     raw[0] = noise(20000);
     raw[1] = noise(20000);
     Pose6 flange = moving_flange(k);
+    q16 spring = cell.contact_force(cell_profile(k % 300));  // the contact, computed outside the span
     opaque(raw);
     opaque(flange);
+    opaque(spring);
     bench_begin();
     cell.in.force.belt = sensing::compensate(s.grav, raw, flange);
-    cell.in.force.belt[2] = cell.contact_force(cell_profile(k % 300));  // the spring stands in for the contact
+    cell.in.force.belt[2] = spring;  // the spring stands in for the contact
     cell.in.robot_pose = flange;
     const app::CellOutputs o = cell.run();
     bench_end();

@@ -157,7 +157,7 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
         // The speed gain loop's limit, never above the per-cycle limit (so the controller's
         // anti-windup sees the clamp that really applies).
         o.u_limit_mm = fx::min_of(control::correction_limit(c.speed_gain, fx::abs(s.f_ref_now_n - f_n)), c.max_step_mm);
-        o.pid = control::update(c.pid, s.pid, s.f_ref_now_n, f_n, o.u_limit_mm);
+        control::update(c.pid, s.pid, s.f_ref_now_n, f_n, o.u_limit_mm, o.pid);
         press = o.pid.u;
       }  // a stale sample: hold this cycle (the supervisor times the sensor out if it persists)
       break;

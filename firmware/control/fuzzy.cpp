@@ -6,13 +6,17 @@ Membership fuzzify(const FuzzyAxis& axis, q16 x) {
   const auto& p = axis.points;
   if (x <= p[0]) return {0, q30::zero()};
   if (x >= p[kTerms - 1]) return {static_cast<std::uint8_t>(kTerms - 2), q30::from_raw(q30::one_raw)};
-  std::uint8_t i = 0;
-  while (i + 2u < kTerms && x >= p[i + 1]) ++i;
+  // The segment: the largest i in 0..5 with p[i] <= x (p[0] < x < p[6] here), by a three-step
+  // binary search instead of a walk from NB (the same i; 3 compares instead of up to 5).
+  std::size_t i = x >= p[3] ? 3 : 0;
+  if (x >= p[i + 2]) i += 2;
+  if (x >= p[i + 1]) i += 1;
   // w = (x - p[i]) / gap: Q16 * (Q30 / 2^kInvShift) -> Q30 needs a shift of 16 - kInvShift.
-  const std::int64_t d = std::int64_t{x.raw()} - p[i].raw();
-  std::int64_t w = fx::detail::shr_round(d * axis.inv_gap[i].raw(), 16 - FuzzyAxis::kInvShift);
+  // 0 <= x - p[i] < gap <= INT32_MAX (set_points): a 32-bit difference and one SMULL.
+  const std::int32_t d = x.raw() - p[i].raw();
+  std::int64_t w = fx::detail::shr_round(fx::detail::mul64(d, axis.inv_gap[i].raw()), 16 - FuzzyAxis::kInvShift);
   if (w > q30::one_raw) w = q30::one_raw;
-  return {i, q30::from_raw(static_cast<std::int32_t>(w))};
+  return {static_cast<std::uint8_t>(i), q30::from_raw(static_cast<std::int32_t>(w))};
 }
 
 namespace {

@@ -15,6 +15,11 @@ void set_integral(FuzzyPidState& s, q16 i_term) { s.i_q48 = std::int64_t{i_term.
 
 FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 f_meas, q16 u_limit) {
   FuzzyPidOutput o;
+  update(c, s, f_ref, f_meas, u_limit, o);
+  return o;
+}
+
+void update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 f_meas, q16 u_limit, FuzzyPidOutput& o) {
   o.e = f_ref - f_meas;
   o.ec = s.primed ? o.e - s.e_prev : q16::zero();
   const q16 d_meas = s.primed ? s.f_prev - f_meas : q16::zero();  // -(F[k] - F[k-1])
@@ -22,6 +27,9 @@ FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 
   s.f_prev = f_meas;
   s.primed = true;
 
+  o.dkp = o.dki = o.dkd = q16::zero();
+  o.lambda_p = o.lambda_d = q16::one();
+  o.saturated = false;
   if (c.mode != TuningMode::FixedGain) {
     const FiringRules r = fire(fuzzify(c.fc1_e, o.e), fuzzify(c.fc1_ec, o.ec));  // shared by the 3 outputs
     o.dkp = infer(c.dkp, r);
@@ -72,7 +80,6 @@ FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 
   s.i_q48 = i_new;
   o.i_term = i_q16(i_new);
   o.u = u;
-  return o;
 }
 
 bool valid(const FuzzyPidConfig& c) {

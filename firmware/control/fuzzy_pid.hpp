@@ -84,6 +84,9 @@ void set_integral(FuzzyPidState& s, q16 i_term);
 // One control cycle. u_limit > 0 is this cycle's correction limit (mm per cycle).
 // Output u in mm per cycle; p_term, i_term, d_term in controller units (u = sum * output_unit_mm).
 FuzzyPidOutput update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 f_meas, q16 u_limit);
+// The same cycle, writing every field of `out` in place (the cell's hot path: no temporary to
+// zero and copy, ~100 Cortex-M7 instructions of the step).
+void update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 f_meas, q16 u_limit, FuzzyPidOutput& out);
 
 // Structural validation of a configuration: axes valid, rule tables valid, hysteresis ordered,
 // gain ranges ordered, tc in (0, 100 ms]. The stability check is separate (stability.hpp).

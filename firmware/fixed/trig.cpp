@@ -65,11 +65,7 @@ constexpr std::uint32_t mul30(std::uint32_t a, std::uint32_t b) {
   return static_cast<std::uint32_t>((std::uint64_t{a} * b + (std::uint32_t{1} << 29)) >> 30);
 }
 
-constexpr std::int32_t clamp_unit(std::int64_t v) {
-  if (v > one30) return one30;
-  if (v < -one30) return -one30;
-  return static_cast<std::int32_t>(v);
-}
+constexpr std::int32_t clamp_unit(std::int32_t v) { return v > one30 ? one30 : (v < -one30 ? -one30 : v); }
 
 }  // namespace
 
@@ -96,9 +92,12 @@ SinCos sincos_deg(q16 deg) {
   const std::int32_t cos_d =
       one30 - static_cast<std::int32_t>((d2 + 1u) >> 1) + static_cast<std::int32_t>((d4 + 12u) / 24u);
 
-  std::int64_t s = detail::shr_round(std::int64_t{sk} * cos_d + std::int64_t{ck} * sin_d, 30);
+  // |sk|, |ck| <= 2^30, 0 <= cos_d <= 2^30, 0 <= sin_d < 2^25: both sums and their rounded values are
+  // within 2^30 + a few LSB, so the rounded value is an int32 and the clamp a 32-bit compare
+  // (negating first is the same: the clamp is symmetric).
+  auto s = static_cast<std::int32_t>(detail::shr_round(detail::mac64(detail::mul64(sk, cos_d), ck, sin_d), 30));
+  const auto c = static_cast<std::int32_t>(detail::shr_round(detail::mac64(detail::mul64(ck, cos_d), -sk, sin_d), 30));
   if (negate_sin) s = -s;
-  const std::int64_t c = detail::shr_round(std::int64_t{ck} * cos_d - std::int64_t{sk} * sin_d, 30);
   return {q30::from_raw(clamp_unit(s)), q30::from_raw(clamp_unit(c))};
 }
 
