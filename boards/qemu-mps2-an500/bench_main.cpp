@@ -64,6 +64,7 @@ struct Step {
   control::FuzzyPidConfig pid = control::default_fuzzy_pid_config();
   control::SpeedGainConfig sg = control::default_speed_gain_config();
   control::FuzzyPidState st{};
+  control::FuzzyPidOutput out{};  // written in place every cycle, as the cell's step does
   sensing::GravityModel grav = sensing::prepare(tool_gravity());
   q16 f_ref = 20_q16;
 };
@@ -117,7 +118,8 @@ q16 belt_normal_force(const Step& s, const Wrench6& raw, const Pose6& flange) {
 q16 control_step(Step& s, const Wrench6& raw, const Pose6& flange) {
   const q16 f_n = belt_normal_force(s, raw, flange);
   const q16 u_lim = control::correction_limit(s.sg, fx::abs(s.f_ref - f_n));
-  return control::update(s.pid, s.st, s.f_ref, f_n, u_lim).u;
+  control::update(s.pid, s.st, s.f_ref, f_n, u_lim, s.out);
+  return s.out.u;
 }
 
 std::uint32_t g_lcg = 12345u;
@@ -242,7 +244,8 @@ int main() {
     opaque(f);
     opaque(lim);
     bench_begin();
-    q16 u = control::update(s.pid, s.st, s.f_ref, f, lim).u;
+    control::update(s.pid, s.st, s.f_ref, f, lim, s.out);
+    q16 u = s.out.u;
     bench_end();
     opaque(u);
     sink ^= u.raw();

@@ -78,9 +78,11 @@ inline q16 infer(const FuzzyOutput& out, const FiringRules& f) {
   const auto& r0 = out.rules[f.row];
   const auto& r1 = out.rules[f.row + 1u];
   const auto& s = out.singletons;
-  const auto at = [&](const auto& row, unsigned j) { return std::int64_t{s[static_cast<std::size_t>(row[j])].raw()}; };
-  const std::int64_t acc = at(r0, f.col) * f.w[0] + at(r0, f.col + 1u) * f.w[1] + at(r1, f.col) * f.w[2] +
-                           at(r1, f.col + 1u) * f.w[3];
+  const auto at = [&](const auto& row, unsigned j) { return s[static_cast<std::size_t>(row[j])].raw(); };
+  using fx::detail::mac64;
+  const std::int64_t acc = mac64(mac64(mac64(fx::detail::mul64(at(r0, f.col), f.w[0]), at(r0, f.col + 1u), f.w[1]),
+                                       at(r1, f.col), f.w[2]),
+                                 at(r1, f.col + 1u), f.w[3]);
   return q16::from_raw(fx::detail::sat32(fx::detail::shr_round(acc, 30)));
 }
 

@@ -62,7 +62,7 @@ void update(const FuzzyPidConfig& c, FuzzyPidState& s, q16 f_ref, q16 f_meas, q1
   o.d_term = o.gains.kd * d_meas;
   const q16 ke = o.gains.ki * o.e;
   const std::int64_t i_lim = std::int64_t{c.i_limit.raw()} << 32;
-  std::int64_t i_new = s.i_q48 + std::int64_t{ke.raw()} * period_seconds_q32(c.tc_us);
+  std::int64_t i_new = s.i_q48 + fx::detail::mul64(ke.raw(), period_seconds_q32_i32(c.tc_us));
   if (i_new > i_lim) i_new = i_lim;
   if (i_new < -i_lim) i_new = -i_lim;
 

@@ -9,7 +9,7 @@ q16 correction_limit(const SpeedGainConfig& c, q16 abs_e, q16* lambda_out) {
   if (lambda_out != nullptr) *lambda_out = lambda;
   // v (mm/s) * tc (s), tc as Q0.32: a multiply and shifts, no division.
   const std::int64_t per_cycle_raw =
-      fx::detail::shr_round(std::int64_t{c.v_base_mm_s.raw()} * period_seconds_q32(c.tc_us), 32);
+      fx::detail::shr_round(fx::detail::mul64(c.v_base_mm_s.raw(), period_seconds_q32_i32(c.tc_us)), 32);
   const q16 base = q16::from_raw(fx::detail::sat32(per_cycle_raw));
   return base * lambda;
 }

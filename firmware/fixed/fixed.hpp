@@ -31,7 +31,7 @@ constexpr std::int32_t sat32(std::int64_t v) {
   if (hi == (lo >> 31)) [[likely]] return lo;
   return hi < 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
 }
-// a * b as int64, and acc + a * b. On the Cortex-M (Thumb-2, DSP extension) these are one SMULL /
+// a * b as int64 (umul64: unsigned), and acc + a * b. On the Cortex-M (Thumb-2, DSP extension) these are one SMULL /
 // SMLAL: GCC 12 often emits a 64 x 64 multiply instead (sign words, MUL, MLA, UMULL: 4-5
 // instructions) when the widened operand is used more than once, so the target gets the
 // instruction by name. Compile-time evaluation and every other machine take the plain expression;
@@ -46,6 +46,16 @@ constexpr std::int64_t mul64(std::int32_t a, std::int32_t b) {
   }
 #endif
   return std::int64_t{a} * b;
+}
+constexpr std::uint64_t umul64(std::uint32_t a, std::uint32_t b) {
+#if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__)
+  if (!std::is_constant_evaluated()) {
+    std::uint32_t lo = 0, hi = 0;
+    asm("umull %0, %1, %2, %3" : "=r"(lo), "=r"(hi) : "r"(a), "r"(b));
+    return (std::uint64_t{hi} << 32) | lo;
+  }
+#endif
+  return std::uint64_t{a} * b;
 }
 constexpr std::int64_t mac64(std::int64_t acc, std::int32_t a, std::int32_t b) {
 #if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__)

@@ -60,9 +60,10 @@ constexpr std::uint64_t kFracToRadQ46 =
 
 constexpr std::int32_t one30 = std::int32_t{1} << 30;
 
-// (a * b + 2^29) >> 30 for non-negative a, b: one UMULL.
+// (a * b + 2^29) >> 30 for non-negative a, b: one UMULL (explicit: GCC 12 widened d^2 back to 64
+// bits and multiplied 64 x 64).
 constexpr std::uint32_t mul30(std::uint32_t a, std::uint32_t b) {
-  return static_cast<std::uint32_t>((std::uint64_t{a} * b + (std::uint32_t{1} << 29)) >> 30);
+  return static_cast<std::uint32_t>((detail::umul64(a, b) + (std::uint32_t{1} << 29)) >> 30);
 }
 
 constexpr std::int32_t clamp_unit(std::int32_t v) { return v > one30 ? one30 : (v < -one30 ? -one30 : v); }
