@@ -1,11 +1,16 @@
-// RSI reply latency: the firmware path (hal/linux UdpLink + firmware/rsi RsiLink + correction
-// limiter, in a responder thread: the same code beltforced runs per packet, without the CAN/cell
-// parts) next to a bare UDP echo answering a datagram of the reply's size without parsing. Both
-// are measured in the same run by one robot emulator, one after the other in every robot cycle
-// (order alternating), paced in real time at the robot's cycle; once idle, once with the other
-// core(s) loaded by busy threads. A reply is late when it misses the end of its cycle.
+// RSI reply latency: a sensor-side path next to a bare UDP echo answering a datagram of the reply's
+// size without parsing. Both are measured in the same run by one robot emulator, one after the
+// other in every robot cycle (order alternating), paced in real time at the robot's cycle; once
+// idle, once with the other core(s) loaded by busy threads. A reply is late when it misses the
+// end of its cycle. The sensor-side path is either
+//   * the firmware path in a thread (default): hal/linux UdpLink + firmware/rsi RsiLink + the
+//     correction limiter, the code beltforced runs per packet without the CAN/cell parts; or
+//   * beltforced itself (--beltforced PATH --can IFACE), a separate process with its sensor on
+//     the CAN interface answered by the ATI emulator in a thread of this program: the issue's
+//     benchmark. It needs a SocketCAN interface (vcan0: tests/vm, docs/vcan-vm.md).
 //
-//   rsi_latency [--packets N] [--cycle-ms 4|12] [--phases idle,loaded]
+//   rsi_latency [--packets N] [--cycle-ms 4|12] [--phases idle,loaded] [--rt PRIO|0]
+//               [--beltforced PATH --can IFACE]
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -15,7 +20,12 @@
 #include <unistd.h>
 #include <time.h>
 
+#include <net/if.h>
+#include <signal.h>
+
 #include <algorithm>
+#include <memory>
+#include <optional>
 #include <array>
 #include <atomic>
 #include <cstdio>
@@ -24,9 +34,14 @@
 #include <thread>
 #include <vector>
 
+#include "firmware/params/param_record.hpp"
+#include "hal/linux/file_param_store.hpp"
 #include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/socketcan_port.hpp"
 #include "hal/linux/udp_link.hpp"
 #include "host-tools/lib/emulators/robot_emulator.hpp"
+#include "host-tools/lib/cell_sim/child_process.hpp"
+#include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
 #include "host-tools/lib/emulators/rsi_responder.hpp"
 
 namespace {
@@ -152,6 +167,75 @@ std::string roundtrip(TimestampingSocket& sock, const std::string& pkt, const ha
   }
 }
 
+// The ATI sensor beltforced polls: the NETCANOEM emulator on its own socket, no load (the cell
+// stays IDLE: the benchmark is about the RSI path, which runs the whole cell step all the same).
+class SensorThread {
+ public:
+  SensorThread(const std::string& ifname, int rt) {
+    if (!port_.open(ifname)) throw std::runtime_error("CAN " + ifname + ": " + port_.error());
+    const hal::CanFilter f[] = {sensing::ati::base_filter(sensing::ati::kDefaultBaseId)};
+    port_.set_filters(f);
+    t_ = std::thread([this, rt] {
+      if (rt > 0) {
+        sched_param sp{};
+        sp.sched_priority = std::min(99, rt + 10);  // separate hardware: above the daemon
+        pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+      }
+      emulators::AtiEmulatorConfig cfg;
+      cfg.model_bus_timing = false;
+      cfg.turnaround_ns = 0;
+      emulators::AtiSensorEmulator emu(cfg, [](double) { return emulators::WrenchSi{}; });
+      const hal::MonotonicClock clock;
+      pollfd pf{port_.fd(), POLLIN, 0};
+      while (!stop_.load()) {
+        poll(&pf, 1, 2);
+        emu.pump(port_, clock.now_ns());
+      }
+      answers_ = emu.stats().sg_answers;
+    });
+  }
+  ~SensorThread() {
+    stop_ = true;
+    if (t_.joinable()) t_.join();
+  }
+  std::uint32_t answers() const { return answers_; }
+
+ private:
+  hal::SocketCanPort port_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint32_t> answers_{0};
+  std::thread t_;
+};
+
+// beltforced on 127.0.0.1:<free port> with the default parameter set (no record), its output in
+// a log file; the caller's sensor thread answers its driver.
+struct Daemon {
+  std::unique_ptr<cellsim::ChildProcess> proc;
+  hal::Endpoint at{};
+  std::string log;
+};
+
+std::optional<Daemon> start_beltforced(const std::string& exe, const std::string& ifname, int rt) {
+  Daemon d;
+  {
+    hal::UdpLink probe;  // a free port, released again for the daemon
+    if (!probe.open(hal::Endpoint{0x7F000001, 0})) return std::nullopt;
+    d.at = hal::Endpoint{0x7F000001, probe.local().port};
+  }
+  d.log = "/tmp/rsi_latency_beltforced_" + std::to_string(getpid()) + ".log";
+  std::vector<std::string> argv{exe, "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
+                                "127.0.0.1:" + std::to_string(d.at.port), "--watchdog", "none", "--param-file",
+                                "/tmp/rsi_latency_no_params.bin"};
+  if (rt > 0) argv.insert(argv.end(), {"--rt-priority", std::to_string(rt)});
+  else argv.push_back("--no-realtime");
+  d.proc = std::make_unique<cellsim::ChildProcess>(argv, d.log);
+  if (!d.proc->wait_for_log("serving RSI", 10000)) {
+    std::fprintf(stderr, "rsi_latency: beltforced did not start:\n%s", d.proc->log().c_str());
+    return std::nullopt;
+  }
+  return d;
+}
+
 void print_row(const char* path, const char* phase, const PathStats& s) {
   auto us = [&](double p) { return static_cast<double>(emu::percentile(s.ns, p)) / 1e3; };
   std::printf("| %-23s | %-6s | %6zu | %8.1f | %8.1f | %8.1f | %8.1f | %5llu | %5llu |\n", path, phase, s.ns.size(), us(0.5),
@@ -166,11 +250,14 @@ int main(int argc, char** argv) {
   double cycle_ms = 4.0;
   std::vector<std::string> phases{"idle", "loaded"};
   int rt = 80;  // SCHED_FIFO priority of the robot emulator and both responders (0: none)
+  std::string beltforced, can_if = "vcan0";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--packets" && i + 1 < argc) packets = std::stoull(argv[++i]);
     else if (a == "--cycle-ms" && i + 1 < argc) cycle_ms = std::stod(argv[++i]);
     else if (a == "--rt" && i + 1 < argc) rt = std::stoi(argv[++i]);
+    else if (a == "--beltforced" && i + 1 < argc) beltforced = argv[++i];
+    else if (a == "--can" && i + 1 < argc) can_if = argv[++i];
     else if (a == "--phases" && i + 1 < argc) {
       phases.clear();
       std::string p = argv[++i];
@@ -180,9 +267,17 @@ int main(int argc, char** argv) {
         at = c + 1;
       }
     } else {
-      std::fprintf(stderr, "usage: rsi_latency [--packets N] [--cycle-ms 4|12] [--phases idle,loaded] [--rt PRIO|0]\n");
+      std::fprintf(stderr, "usage: rsi_latency [--packets N] [--cycle-ms 4|12] [--phases idle,loaded] [--rt PRIO|0]\n"
+                           "                   [--beltforced PATH --can IFACE]\n");
       return 2;
     }
+  }
+  const bool daemon_path = !beltforced.empty();
+  if (daemon_path && if_nametoindex(can_if.c_str()) == 0) {
+    std::fprintf(stderr, "rsi_latency: --beltforced needs the CAN interface '%s' for its sensor; this machine has none:\n"
+                         "  run it in the VM: tests/vm/vcan-run.sh -- %s --beltforced %s --can vcan0\n",
+                 can_if.c_str(), argv[0], beltforced.c_str());
+    return 3;
   }
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   bool rt_ok = false;
@@ -199,9 +294,29 @@ int main(int argc, char** argv) {
   std::printf("RSI reply latency, %llu packets per path and phase, cycle %.0f ms, %u CPU(s), load average %.1f, %s\n",
               static_cast<unsigned long long>(packets), cycle_ms, cores, load1,
               rt_ok ? "robot + responders SCHED_FIFO" : "SCHED_OTHER (no --rt or not permitted)");
-  std::printf("firmware path = UdpLink + RsiLink + limiter in a responder thread (not beltforced: it needs a CAN\n"
-              "interface); echo = UDP reply of the same size without parsing. Latency = robot send -> reply's kernel\n"
-              "arrival time (SO_TIMESTAMPNS); late = arrived after the cycle's end or not at all.\n\n");
+  if (daemon_path)
+    std::printf("beltforced = the daemon as a separate process (%s, sensor on %s answered by the ATI emulator, cell\n"
+                "IDLE: every packet runs the full cell step); echo = UDP reply of the same size without parsing, in a\n"
+                "thread of this program. Latency = robot send -> reply's kernel arrival time (SO_TIMESTAMPNS); late =\n"
+                "arrived after the cycle's end or not at all.\n\n", beltforced.c_str(), can_if.c_str());
+  else
+    std::printf("firmware path = UdpLink + RsiLink + limiter in a responder thread (beltforced itself: --beltforced,\n"
+                "needs a CAN interface); echo = UDP reply of the same size without parsing. Latency = robot send ->\n"
+                "reply's kernel arrival time (SO_TIMESTAMPNS); late = arrived after the cycle's end or not at all.\n\n");
+  std::unique_ptr<SensorThread> sensor;
+  std::optional<Daemon> daemon;
+  if (daemon_path) {
+    try {
+      sensor = std::make_unique<SensorThread>(can_if, rt_ok ? rt : 0);
+      daemon = start_beltforced(beltforced, can_if, rt_ok ? rt : 0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rsi_latency: %s\n", e.what());
+      return 1;
+    }
+    if (!daemon) return 1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the driver's start-up sequence
+  }
+  const char* path_name = daemon_path ? "beltforced (process)" : "firmware path (RsiLink)";
   std::printf("| path                    | phase  |      n |  p50 us  |  p99 us  | p99.9 us |  max us  |  late | late, emulator on time |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   int rc = 0;
@@ -211,6 +326,10 @@ int main(int argc, char** argv) {
     if (phase == "loaded")
       for (unsigned k = 0; k + 1 < cores || k == 0; ++k)
         load.emplace_back([&] {
+          // ordinary background load: a thread inherits its creator's SCHED_FIFO, and a FIFO busy
+          // loop would starve the robot thread on a one-CPU VM instead of loading it
+          sched_param none{};
+          pthread_setschedparam(pthread_self(), SCHED_OTHER, &none);
           volatile std::uint64_t x = 0;
           while (!stop_load.load(std::memory_order_relaxed)) x = x + 1;
         });
@@ -218,7 +337,9 @@ int main(int argc, char** argv) {
     rc_cfg.link.robot = hal::Endpoint{0x7F000001, 0};
     rc_cfg.request.z = fx::q16::ratio(1, 10000);
     rc_cfg.rt_priority = rt_ok ? rt : 0;  // 0.0001 mm per cycle: a real, changing correction
-    emu::UdpRsiResponder fw(rc_cfg, hal::Endpoint{0x7F000001, 0});
+    std::optional<emu::UdpRsiResponder> fw_thread;
+    if (!daemon_path) fw_thread.emplace(rc_cfg, hal::Endpoint{0x7F000001, 0});
+    const hal::Endpoint fw_at = daemon_path ? daemon->at : fw_thread->local();
     emu::RobotEmulatorConfig ecfg;
     ecfg.cycle_s = cycle_ms / 1000.0;
     ecfg.poscorr_mm = 1e9;  // measure latency for as long as asked, not stop at the envelope
@@ -250,7 +371,7 @@ int main(int argc, char** argv) {
       const std::string pkt = robot.next_packet();
       auto do_fw = [&] {
         std::uint64_t lat = 0;
-        const std::string rep = roundtrip(link, pkt, fw.local(), deadline, lat, same_cycle_sen);
+        const std::string rep = roundtrip(link, pkt, fw_at, deadline, lat, same_cycle_sen);
         if (rep.empty()) {
           ++fws.late;
           if (!slipped) ++fws.late_on_time;
@@ -277,14 +398,25 @@ int main(int argc, char** argv) {
     }
     stop_load = true;
     for (auto& t : load) t.join();
-    fw.stop();
+    if (fw_thread) fw_thread->stop();
     echo.stop();
-    print_row("firmware path (RsiLink)", phase.c_str(), fws);
+    print_row(path_name, phase.c_str(), fws);
     print_row("bare UDP echo", phase.c_str(), ecs);
     const double r99 = static_cast<double>(emu::percentile(fws.ns, 0.99)) / std::max<double>(1.0, static_cast<double>(emu::percentile(ecs.ns, 0.99)));
-    std::printf("|   p99 ratio fw/echo %.2f (target <= 1.5); bad replies %llu; emulator wake-ups > 1/4 cycle late %llu | | | | | | | | |\n",
-                r99, static_cast<unsigned long long>(bad), static_cast<unsigned long long>(slips));
+    std::printf("|   p99 ratio %s/echo %.2f (target <= 1.5); late at %.0f ms: %llu (target 0); bad replies %llu; emulator wake-ups > 1/4 cycle late %llu | | | | | | | | |\n",
+                daemon_path ? "beltforced" : "fw", r99, cycle_ms, static_cast<unsigned long long>(fws.late),
+                static_cast<unsigned long long>(bad), static_cast<unsigned long long>(slips));
     if (bad != 0) rc = 1;
+  }
+  if (daemon) {  // beltforced's own view of the same run: its loop statistics at the safe stop
+    daemon->proc->signal(SIGTERM);
+    const int exit_code = daemon->proc->wait(3000);
+    const std::string log = daemon->proc->log();
+    std::printf("\nbeltforced exit %d; its final statistics (%s):\n", exit_code, daemon->log.c_str());
+    const auto at = log.rfind("beltforced: stopped");
+    if (at != std::string::npos) std::printf("%s", log.substr(at).c_str());
+    if (exit_code != 0) rc = 1;
+    sensor.reset();
   }
   return rc;
 }

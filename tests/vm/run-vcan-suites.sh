@@ -1,10 +1,11 @@
 #!/bin/bash
 # usage: tests/vm/run-vcan-suites.sh [amd64|rt-amd64]        (what scripts/test-all.sh calls)
-# Runs every ctest test labelled "vcan" (real SocketCAN) plus the vcan latency benchmark, in one VM
+# Runs every ctest test labelled "vcan" (real SocketCAN) plus the vcan and RSI latency benchmarks, in one VM
 # for the given Debian kernel flavour. When this host already has a vcan0 (CONFIG_CAN_VCAN), the
 # same suites run directly, without a VM.
 # env: BF_BUILD_DIR (default build/host; configured with the host preset and built when needed),
-#      VCANVM_* (see vcan-run.sh).
+#      BF_BENCH_FRAMES (vcan_latency_bench, 10000), BF_RSI_PACKETS (rsi_latency through beltforced,
+#      10000; 0 = skip), VCANVM_* (see vcan-run.sh).
 set -uo pipefail
 FLAVOUR=${1:-amd64}
 cd "$(dirname "$0")/../.."
@@ -18,9 +19,15 @@ cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_b
   { echo "run-vcan-suites: build failed" >&2; exit 1; }
 [ -x "$BUILD/bin/vcan_tests" ] || { echo "run-vcan-suites: $BUILD/bin/vcan_tests missing" >&2; exit 1; }
 
-# the guest script: identify the kernel, run the label, then the benchmark (figure only, never gating)
+# the guest script: identify the kernel, run the label, then the benchmarks (figures only, never gating):
+# the vcan frame latency, and the RSI reply latency through beltforced next to a bare UDP echo
+# (issue 5; ${BF_RSI_PACKETS:-10000} packets per path and phase at 4 ms: about 40 s per phase, idle + loaded,
+# more when the emulated robot slips; BF_RSI_PACKETS=0 skips it)
 GUEST="echo \"guest: \$(uname -a)\"; ctest --test-dir $BUILD -L vcan --output-on-failure || exit \$?; \
-if [ -x $BUILD/bin/vcan_latency_bench ]; then $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi"
+if [ -x $BUILD/bin/vcan_latency_bench ]; then $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi; \
+if [ ${BF_RSI_PACKETS:-10000} -gt 0 ] && [ -x $BUILD/bin/rsi_latency ]; then \
+  $BUILD/bin/rsi_latency --beltforced $BUILD/bin/beltforced --can vcan0 --packets ${BF_RSI_PACKETS:-10000} || \
+  echo \"run-vcan-suites: rsi_latency failed (figure only, not gating)\"; fi"
 
 if ip link show vcan0 >/dev/null 2>&1; then
   echo "run-vcan-suites: this host has vcan0, running directly (no VM)"
