@@ -79,7 +79,11 @@ struct CellBench {
   // the blade, so the loop stays closed and inside FORCE's envelope like on the machine.
   q16 depth_mm = 0.2_q16;
   q16 contact_force(q16 disturbance) const { return depth_mm * 15 + disturbance; }
-  void moved(const app::CellOutputs& o) { depth_mm = depth_mm - o.rkorr.z; }  // -Z_T presses in
+  // The robot moves by RKorr in its base frame; the blade's motion along Z_T is R1^T RKorr (-Z_T
+  // presses in).
+  void moved(const app::CellOutputs& o) {
+    depth_mm = depth_mm - sensing::rot_apply_transposed(model.belt_in_base, {o.rkorr.x, o.rkorr.y, o.rkorr.z})[2];
+  }
 
   app::CellOutputs run(const app::Command& cmd = {}) {
     in.command = cmd;
@@ -90,7 +94,9 @@ struct CellBench {
   // IDLE -> enable -> APPROACH -> contact -> FORCE, as the cell tests do it.
   void enter_force(const sensing::GravityConfig& g) {
     cfg.gravity = g;
-    cfg.gravity.belt_abc_deg = {};  // R1 = identity: rkorr.z is the motion along Z_T
+    // A taught belt frame tilted on all three axes: the correction along Z_T lands on X, Y and Z of
+    // the base (the robot's correction frame), so the limiter works on three moving axes.
+    cfg.gravity.belt_abc_deg = {15_q16, 20_q16, 170_q16};
     model = app::prepare(cfg);
     app::init(cfg, st);
     in.force.health = {true, 1000, 0, false};

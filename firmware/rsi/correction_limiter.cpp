@@ -44,23 +44,31 @@ bool valid(const LimiterConfig& c) {
          c.max_total_mm <= fx::q16::from_int(1000) && c.max_total_deg <= fx::q16::from_int(180);
 }
 
+// One axis, written straight into the result and the state (no staging arrays: the cell calls this
+// every RSI cycle, and the copies cost as much as the arithmetic on the Cortex-M7).
+[[gnu::always_inline]] inline void limit_one(std::int32_t step_lim, std::int32_t total_lim, std::int32_t& total_units,
+                                             fx::q16 req, fx::q16& applied, fx::q16& total, std::uint8_t axis_bit,
+                                             LimitResult& res) {
+  const AxisResult a = limit_axis(step_lim, total_lim, total_units, req == fx::q16::zero() ? 0 : request_units(req));
+  applied = from_wire_units(a.applied);
+  total = from_wire_units(total_units);
+  if (a.flags != 0) {
+    res.flags = static_cast<std::uint8_t>(res.flags | a.flags);
+    res.axes = static_cast<std::uint8_t>(res.axes | axis_bit);
+  }
+}
+
 LimitResult limit_correction(const LimiterConfig& cfg, LimiterState& s, const Pose6& req) {
-  const std::array<fx::q16, 6> r{req.x, req.y, req.z, req.a, req.b, req.c};
   const std::int32_t step_mm = to_wire_units(fx::abs(cfg.max_step_mm)), step_deg = to_wire_units(fx::abs(cfg.max_step_deg));
   const std::int32_t tot_mm = to_wire_units(fx::abs(cfg.max_total_mm)), tot_deg = to_wire_units(fx::abs(cfg.max_total_deg));
-  std::array<fx::q16, 6> out{};
   LimitResult res;
-  for (std::size_t i = 0; i < 6; ++i) {
-    const bool lin = i < 3;
-    const AxisResult a = limit_axis(lin ? step_mm : step_deg, lin ? tot_mm : tot_deg, s.total_units[i], request_units(r[i]));
-    out[i] = from_wire_units(a.applied);
-    res.flags = static_cast<std::uint8_t>(res.flags | a.flags);
-    if (a.flags != 0) res.axes = static_cast<std::uint8_t>(res.axes | (1U << i));
-  }
-  res.applied = Pose6{out[0], out[1], out[2], out[3], out[4], out[5]};
-  const auto& t = s.total_units;
-  s.total = Pose6{from_wire_units(t[0]), from_wire_units(t[1]), from_wire_units(t[2]),
-                  from_wire_units(t[3]), from_wire_units(t[4]), from_wire_units(t[5])};
+  auto& t = s.total_units;
+  limit_one(step_mm, tot_mm, t[0], req.x, res.applied.x, s.total.x, 1U << 0, res);
+  limit_one(step_mm, tot_mm, t[1], req.y, res.applied.y, s.total.y, 1U << 1, res);
+  limit_one(step_mm, tot_mm, t[2], req.z, res.applied.z, s.total.z, 1U << 2, res);
+  limit_one(step_deg, tot_deg, t[3], req.a, res.applied.a, s.total.a, 1U << 3, res);
+  limit_one(step_deg, tot_deg, t[4], req.b, res.applied.b, s.total.b, 1U << 4, res);
+  limit_one(step_deg, tot_deg, t[5], req.c, res.applied.c, s.total.c, 1U << 5, res);
   return res;
 }
 

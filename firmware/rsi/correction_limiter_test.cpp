@@ -1,5 +1,8 @@
 #include "firmware/rsi/correction_limiter.hpp"
 
+#include <array>
+#include <cstdint>
+
 #include "firmware/rsi/rsi_number.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -114,5 +117,76 @@ TEST(CorrectionLimiter, TotalIsWhatTheRobotSumsFromTheWire) {
 TEST(CorrectionLimiter, WireUnitsRoundTripThroughQ16) {
   for (std::int32_t u = -60000; u <= 60000; ++u) {
     if (to_wire_units(from_wire_units(u)) != u) FAIL("wire units do not round-trip");
+  }
+}
+
+// The limiter as first written (array staging, a loop over the axes), kept here as the reference:
+// the per-cycle form in correction_limiter.cpp must give the same applied increments, flags, axes
+// and state on random configurations and requests (small, clipped, far outside any limit, zero).
+namespace {
+std::int32_t ref_clamp(std::int32_t v, std::int32_t lim) { return v < -lim ? -lim : (v > lim ? lim : v); }
+LimitResult reference_limit(const LimiterConfig& cfg, LimiterState& s, const Pose6& req) {
+  const std::array<q16, 6> r{req.x, req.y, req.z, req.a, req.b, req.c};
+  const std::int32_t step_mm = to_wire_units(fx::abs(cfg.max_step_mm)), step_deg = to_wire_units(fx::abs(cfg.max_step_deg));
+  const std::int32_t tot_mm = to_wire_units(fx::abs(cfg.max_total_mm)), tot_deg = to_wire_units(fx::abs(cfg.max_total_deg));
+  std::array<q16, 6> out{};
+  LimitResult res;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const bool lin = i < 3;
+    const std::int32_t step_lim = lin ? step_mm : step_deg, total_lim = lin ? tot_mm : tot_deg;
+    const q16 big = q16::from_int(2000);
+    const std::int32_t want_req = to_wire_units(fx::clamp(r[i], -big, big));
+    std::uint8_t flags = 0;
+    std::int32_t a = ref_clamp(want_req, step_lim);
+    if (a != want_req) flags |= kStepClipped;
+    const std::int32_t want = s.total_units[i] + a;
+    const std::int32_t got = ref_clamp(want, total_lim);
+    if (got != want) {
+      flags |= kTotalClipped;
+      a = ref_clamp(got - s.total_units[i], step_lim);
+    }
+    s.total_units[i] += a;
+    out[i] = q16::ratio(a, kWireScale);
+    res.flags = static_cast<std::uint8_t>(res.flags | flags);
+    if (flags != 0) res.axes = static_cast<std::uint8_t>(res.axes | (1U << i));
+  }
+  res.applied = Pose6{out[0], out[1], out[2], out[3], out[4], out[5]};
+  const auto& t = s.total_units;
+  s.total = Pose6{q16::ratio(t[0], kWireScale), q16::ratio(t[1], kWireScale), q16::ratio(t[2], kWireScale),
+                  q16::ratio(t[3], kWireScale), q16::ratio(t[4], kWireScale), q16::ratio(t[5], kWireScale)};
+  return res;
+}
+}  // namespace
+
+TEST(CorrectionLimiter, SameAsTheReferenceFormOnRandomSequences) {
+  std::uint32_t lcg = 99;
+  const auto next = [&lcg]() { return lcg = lcg * 1664525u + 1013904223u; };
+  for (int run = 0; run < 40; ++run) {
+    LimiterConfig c;
+    c.max_step_mm = q16::from_raw(static_cast<std::int32_t>(next() % (2u << 16)) + 7);
+    c.max_total_mm = c.max_step_mm + q16::from_raw(static_cast<std::int32_t>(next() % (10u << 16)));
+    c.max_step_deg = q16::from_raw(static_cast<std::int32_t>(next() % (1u << 16)) + 7);
+    c.max_total_deg = c.max_step_deg + q16::from_raw(static_cast<std::int32_t>(next() % (10u << 16)));
+    LimiterState fast, ref;
+    for (int k = 0; k < 300; ++k) {
+      std::array<q16, 6> r{};
+      for (q16& v : r) {
+        const std::uint32_t kind = next() % 8;
+        if (kind == 0) v = q16::zero();
+        else if (kind == 1) v = q16::from_raw(static_cast<std::int32_t>(next()));  // anything, up to +-32768
+        else v = q16::from_raw(static_cast<std::int32_t>(next() % (3u << 16)) - (3 << 15));  // +-1.5
+      }
+      if (k == 150) {  // a lowered limit below the present totals: both walk back
+        c.max_total_mm = c.max_step_mm;
+        c.max_total_deg = c.max_step_deg;
+      }
+      const Pose6 req{r[0], r[1], r[2], r[3], r[4], r[5]};
+      const LimitResult a = limit_correction(c, fast, req), b = reference_limit(c, ref, req);
+      CHECK(a.applied == b.applied);
+      CHECK_EQUAL(b.flags, a.flags);
+      CHECK_EQUAL(b.axes, a.axes);
+      CHECK(fast.total == ref.total);
+      CHECK(fast.total_units == ref.total_units);
+    }
   }
 }

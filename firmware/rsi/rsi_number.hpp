@@ -47,6 +47,7 @@ constexpr std::int32_t to_wire_units(fx::q16 v) {
 // and rest * 2^16 / 1e4 (< 2^30: exact in uint32). The limiter converts 12 values per cycle and a
 // 64-bit division is a ~100-instruction library call on the Cortex-M7 (docs/mcu.md).
 constexpr fx::q16 from_wire_units(std::int32_t u) {
+  if (u == 0) return fx::q16::zero();  // the rotational axes of a correction, every cycle
   const std::uint32_t mag = u < 0 ? 0u - static_cast<std::uint32_t>(u) : static_cast<std::uint32_t>(u);
   const std::uint32_t whole = mag / static_cast<std::uint32_t>(kWireScale);
   const std::uint32_t rest = mag % static_cast<std::uint32_t>(kWireScale);
