@@ -5,7 +5,9 @@
 #   3. ctest label "target" in the board's build dir:
 #        target_tests                      every firmware/**/*_test.cpp + tests/target/*_test.cpp
 #                                          on the emulated Cortex-M7 (QEMU exit status = failures)
-#        step_instruction_budget           instructions per full control step <= BF_STEP_BUDGET
+#        step_instruction_budget           worst-case instructions per control step (bench group 2)
+#                                          <= BF_STEP_BUDGET (2000), per full cell step (group 1)
+#                                          <= BF_FULL_STEP_BUDGET
 #        heap_guard_rejects_{malloc,new}   the link of an allocating object must fail (linker ASSERT)
 #        heap_guard_opt_out_links_*        ... and succeed with --defsym=__ALLOW_HEAP__=1
 #   4. when a host beltforce CLI exists (BF_BELTFORCE, or build/host/bin/beltforce): the RSI path on
