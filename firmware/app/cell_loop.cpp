@@ -85,14 +85,16 @@ CommandResult apply_command(const CellConfig& c, CellLoopState& s, const Command
   return r;
 }
 
-// Turns a belt-frame translation into the correction frame.
-sensing::Vec3 to_correction_frame(const CellConfig& c, const CellModel& m, const Pose6& pose, const sensing::Vec3& d) {
-  switch (c.correction_frame) {
-    case CorrectionFrame::Belt: return d;
-    case CorrectionFrame::Base: return sensing::rot_apply(m.belt_in_base, d);
-    case CorrectionFrame::Tool:
-      return sensing::rot_apply_transposed(sensing::rot_from_pose(pose), sensing::rot_apply(m.belt_in_base, d));
-  }
+// Turns a belt-frame translation into the correction frame. d has one non-zero entry, d[axis] (the
+// selection matrix leaves only the force axis), so R1 * d is R1's column `axis` times it: the same
+// values as the full product (the other terms are exact zeros), a third of the multiplies.
+sensing::Vec3 to_correction_frame(const CellConfig& c, const CellModel& m, const Pose6& pose, const sensing::Vec3& d,
+                                  std::size_t axis) {
+  if (c.correction_frame == CorrectionFrame::Belt) return d;
+  const Rot3& r1 = m.belt_in_base;
+  const sensing::Vec3 in_base{fx::mul(d[axis], r1.m[0][axis]), fx::mul(d[axis], r1.m[1][axis]), fx::mul(d[axis], r1.m[2][axis])};
+  if (c.correction_frame == CorrectionFrame::Base) return in_base;
+  if (c.correction_frame == CorrectionFrame::Tool) return sensing::rot_apply_transposed(sensing::rot_from_pose(pose), in_base);
   return sensing::Vec3{};
 }
 
@@ -176,7 +178,7 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
   o.step_belt_mm = d_t[axis];
 
   // 6. Into the robot's correction frame (translations; rotations are position-controlled: 0).
-  const sensing::Vec3 d = to_correction_frame(c, m, in.robot_pose, sensing::Vec3{d_t[0], d_t[1], d_t[2]});
+  const sensing::Vec3 d = to_correction_frame(c, m, in.robot_pose, sensing::Vec3{d_t[0], d_t[1], d_t[2]}, axis);
   const Pose6 requested{d[0], d[1], d[2], q16::zero(), q16::zero(), q16::zero()};
 
   // 7. Per-cycle and total limits.
