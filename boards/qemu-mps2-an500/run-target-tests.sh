@@ -38,7 +38,7 @@ if [ -f "$LOG" ]; then
   echo "--- on-target CppUTest summary:"
   grep -E '^(OK|Errors) \(' "$LOG" || echo "(no CppUTest summary: the image did not finish)"
   echo "--- instruction counts:"
-  sed -n '/^Cortex-M7 instructions per call/,/^\(ok\|FAIL\):/p' "$LOG"
+  sed -n '/^Cortex-M7 instructions per call/,/^<end of output>/p' "$LOG" | grep -v '^<end of output>' || true
 fi
 BELTFORCE=${BF_BELTFORCE:-$ROOT/build/host/bin/beltforce}
 if [ -x "$BELTFORCE" ]; then
