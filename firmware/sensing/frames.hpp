@@ -45,7 +45,7 @@ template <int R, int A, int B>
 // R * v and R^T * v. Inline: the per-cycle compensation applies eight of them and the call, the
 // result copy and the loop cost as much as the three multiply-accumulates per entry.
 // |q16 raw| * |q30 raw| * 3 <= 2^31 * 2^30 * 3 < 2^63: the 64-bit sum cannot overflow.
-inline Vec3 rot_apply(const Rot3& r, const Vec3& v) {
+[[gnu::always_inline]] inline Vec3 rot_apply(const Rot3& r, const Vec3& v) {
   return {dot3<16>(r.m[0], v), dot3<16>(r.m[1], v), dot3<16>(r.m[2], v)};
 }
 inline Vec3 rot_apply_transposed(const Rot3& r, const Vec3& v) {
@@ -53,12 +53,12 @@ inline Vec3 rot_apply_transposed(const Rot3& r, const Vec3& v) {
   return {dot3<16>(col(0), v), dot3<16>(col(1), v), dot3<16>(col(2), v)};
 }
 // M * v for a Q15.16 matrix and a Q1.30 vector: Q15.16 (gravity_compensation's torque map).
-inline Vec3 rot_apply(const std::array<Vec3, 3>& m, const std::array<q30, 3>& v) {
+[[gnu::always_inline]] inline Vec3 rot_apply(const std::array<Vec3, 3>& m, const std::array<q30, 3>& v) {
   return {dot3<16>(m[0], v), dot3<16>(m[1], v), dot3<16>(m[2], v)};
 }
 // R * v for a Q1.30 vector (a lever arm in metres): Q1.30 result, one rounding per entry;
 // |v| <= sqrt(3) keeps every entry of a rotated vector inside Q1.30's [-2, 2).
-inline std::array<q30, 3> rot_apply(const Rot3& r, const std::array<q30, 3>& v) {
+[[gnu::always_inline]] inline std::array<q30, 3> rot_apply(const Rot3& r, const std::array<q30, 3>& v) {
   return {dot3<30>(r.m[0], v), dot3<30>(r.m[1], v), dot3<30>(r.m[2], v)};
 }
 
