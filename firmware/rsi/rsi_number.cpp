@@ -73,11 +73,13 @@ std::size_t format_q16_4dp(fx::q16 v, std::span<char> out) {
   // v * 10^4 rounded to nearest, ties away from zero: |raw| * 10000 < 2^45, no overflow.
   const std::int32_t units = to_wire_units(v);
   const bool neg = units < 0;  // a negative value that rounds to zero prints "0.0000"
-  const std::uint64_t scaled = neg ? static_cast<std::uint64_t>(-static_cast<std::int64_t>(units)) : static_cast<std::uint64_t>(units);
+  // |units| <= 327680000 (to_wire_units of any q16): 32-bit divisions (a 64-bit one is a library
+  // call on the Cortex-M7; the formatter runs six of these every RSI cycle).
+  const std::uint32_t scaled = neg ? 0U - static_cast<std::uint32_t>(units) : static_cast<std::uint32_t>(units);
   char tmp[kMaxFormattedQ16];
   std::size_t n = 0;
-  std::uint64_t ip = scaled / 10000U;
-  std::uint64_t fp = scaled % 10000U;
+  std::uint32_t ip = scaled / 10000U;
+  std::uint32_t fp = scaled % 10000U;
   for (int d = 0; d < 4; ++d) {
     tmp[n++] = static_cast<char>('0' + fp % 10U);
     fp /= 10U;
