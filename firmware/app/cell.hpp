@@ -91,6 +91,12 @@ class Cell {
 
   // Handles at most one datagram. True when a robot packet was stepped and answered.
   bool on_datagram() {
+    // After a session gap the robot may open the new session with old RSI's empty greeting: the
+    // link must take it as one, not as fault 203 (same gap as the session restart below, without
+    // the division: this runs every main-loop pass).
+    if (have_packet_ &&
+        clock_.now_ns() - last_packet_ns_ >= std::uint64_t{kNewSessionCycles + 1u} * cfg_.cycle_us * 1000u)
+      link_.restart();
     const rsi::PollResult r = link_.poll();
     if (r.event != rsi::LinkEvent::Packet) return false;
     const std::uint64_t now = clock_.now_ns();

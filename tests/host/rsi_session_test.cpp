@@ -1,7 +1,11 @@
 // beltforced's RSI session logic (boards/linux-rt/rsi_session.hpp): when the link is restarted so
 // a reconnecting old-RSI robot's greeting is not fault 203, and the robot's Delay counter per
-// session. The same path end to end over UDP: tests/vcan/beltforced_vcan_test.cpp.
+// session. The same path end to end over UDP: tests/vcan/beltforced_vcan_test.cpp. The MCU's
+// app::Cell has the same rule with its own gap (100 cycles): the last test.
 #include "boards/linux-rt/rsi_session.hpp"
+#include "firmware/app/cell.hpp"
+#include "hal/virtual/virtual_can.hpp"
+#include "hal/virtual/virtual_clock.hpp"
 #include "firmware/rsi/rsi_link.hpp"
 #include "hal/virtual/virtual_datagram.hpp"
 #include "host-tools/lib/emulators/robot_emulator.hpp"
@@ -91,4 +95,51 @@ TEST(RsiSession, ReconnectGreetingIsNotAFaultWhenTheLinkIsRestarted) {
     }
     UNSIGNED_LONGS_EQUAL(2 * 19, link.counters().accepted);
   }
+}
+
+// app::Cell (the MCU board's wiring) on the virtual HAL: a robot that reconnects after more than
+// the cell's 100-cycle session gap and greets again is answered, and its greeting is no fault.
+TEST(RsiSession, CellTakesTheGreetingOfAReconnectingRobot) {
+  using TheCell = bf::app::Cell<bf::hal::VirtualCanPort, bf::hal::VirtualDatagramPort, bf::hal::VirtualClock>;
+  const bf::hal::Endpoint robot_ep{0x0A000002, 49152}, cell_ep{0x0A000001, 49152};
+  bf::hal::VirtualClock clock;
+  bf::hal::VirtualCanBus bus;
+  bf::hal::VirtualDatagramNet net;
+  auto* cell_can = bus.attach();
+  bus.attach();  // no sensor: the cell stays IDLE (and asks the robot to stop), the link answers every packet
+  auto* cell_udp = net.bind(cell_ep);
+  auto* robot_udp = net.bind(robot_ep);
+  bf::app::CellConfig cfg = bf::app::default_cell_config();
+  cfg.rsi.robot = robot_ep;
+  TheCell cell(*cell_can, *cell_udp, clock, cfg);
+  cell.start();
+  for (int session = 0; session < 2; ++session) {
+    bf::emu::RobotEmulatorConfig rc;
+    rc.old_rsi_greeting = true;
+    bf::emu::RobotEmulator robot(rc);
+    for (int k = 0; k < 30; ++k) {
+      const std::string p = robot.next_packet();
+      robot_udp->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(p.data()), p.size()), cell_ep);
+      for (int i = 0; i < 16; ++i) {
+        clock.advance_ns(250'000);
+        cell.poll();
+        cell.on_datagram();
+      }
+      std::array<std::uint8_t, 2048> buf{};
+      bf::hal::Endpoint from{};
+      for (std::int32_t n; (n = robot_udp->receive(std::span<std::uint8_t>(buf), from)) > 0;)
+        robot.on_reply(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
+      if (k > 0) robot.end_cycle();  // the greeting (k = 0) opens no cycle
+    }
+    for (int i = 0; i < 102 * 16; ++i) {  // silent for 102 cycles: RSI_OFF ... RSI_ON
+      clock.advance_ns(250'000);
+      cell.poll();
+      cell.on_datagram();
+    }
+  }
+  UNSIGNED_LONGS_EQUAL(2, cell.link().counters().greetings);
+  UNSIGNED_LONGS_EQUAL(0, cell.link().counters().missing_ipoc);
+  UNSIGNED_LONGS_EQUAL(0, cell.faults().count(bf::Fault::RsiMissingIpoc));
+  UNSIGNED_LONGS_EQUAL(2 * 29, cell.link().counters().accepted);
+  UNSIGNED_LONGS_EQUAL(2 * 29, cell.link().counters().replies);  // (without a sensor they carry <Stop>)
 }
