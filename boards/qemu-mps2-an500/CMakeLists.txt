@@ -24,14 +24,14 @@ set(BF_TARGET_CPPUTEST_DIR ${PROJECT_SOURCE_DIR}/build/target-cache/cpputest-m7 
 #                        + control::update (FC1 + FC2 + PID + clamp). The target, 2000, is the gate.
 #   BF_FULL_STEP_BUDGET  bench group 1: sensing::compensate + the cell's whole app::step in FORCE
 #                        (also command, supervisor, state machine, selection, correction-frame rotation,
-#                        POSCORR limiter). A regression guard at the measured worst case + ~5 %.
+#                        POSCORR limiter). A regression guard at the measured worst case (2544) + ~6 %.
 # Build dirs configured before this change cache the old full-step guard (5500, on group 1): drop it
 # so the gate takes its new meaning and value there too.
 if(BF_STEP_BUDGET STREQUAL "5500")
   unset(BF_STEP_BUDGET CACHE)
 endif()
 set(BF_STEP_BUDGET 2000 CACHE STRING "Budget (instructions, worst case) of the control step on Cortex-M7 (bench group 2)")
-set(BF_FULL_STEP_BUDGET 2800 CACHE STRING "Budget (instructions, worst case) of the full cell step on Cortex-M7 (bench group 1)")
+set(BF_FULL_STEP_BUDGET 2700 CACHE STRING "Budget (instructions, worst case) of the full cell step on Cortex-M7 (bench group 1)")
 
 # An OBJECT library: its strong bf_board_exit/bf_board_fault must override startup's weak ones,
 # which an archive member would not (nothing references it).
