@@ -4,6 +4,7 @@
 // configuration with round numbers; fuzzy tests read every threshold and table from the
 // configuration under test, so retuning the defaults cannot break them.
 #include <cstdint>
+#include <utility>
 
 #include "firmware/control/defaults.hpp"
 #include "firmware/control/fuzzy_pid.hpp"
@@ -375,4 +376,37 @@ TEST(FuzzyPid, ValidRejectsBrokenConfigs) {
   c = good;
   c.fc1_e.points[2] = c.fc1_e.points[4];  // edited without set_points
   CHECK_FALSE(valid(c));
+}
+
+// The in-place update writes every field of its output: started from garbage it equals the
+// value-returning form, cycle by cycle, in all three modes, through FC2 switching and saturation.
+TEST(FuzzyPid, InPlaceUpdateWritesEveryFieldAndEqualsTheReturningForm) {
+  for (TuningMode mode : {TuningMode::FixedGain, TuningMode::Fc1, TuningMode::Dual}) {
+    FuzzyPidConfig c = default_fuzzy_pid_config();
+    c.mode = mode;
+    FuzzyPidState a{}, b{};
+    std::uint32_t lcg = 5;
+    for (int k = 0; k < 600; ++k) {
+      lcg = lcg * 1664525u + 1013904223u;
+      const q16 f = q16::from_int(k < 200 ? 45 : (k < 400 ? 20 : -5)) + q16::from_raw(static_cast<std::int32_t>(lcg >> 13) - (1 << 18));
+      const q16 lim = (k % 7 == 0) ? 0.01_q16 : 0.3_q16;
+      const FuzzyPidOutput want = update(c, a, 20_q16, f, lim);
+      FuzzyPidOutput got;
+      for (q16* v : {&got.u, &got.e, &got.ec, &got.dkp, &got.dki, &got.dkd, &got.lambda_p, &got.lambda_d, &got.gains.kp,
+                     &got.gains.ki, &got.gains.kd, &got.p_term, &got.i_term, &got.d_term})
+        *v = q16::from_raw(static_cast<std::int32_t>(0x5A5A5A5A ^ k));
+      got.fc2_on = (k % 2) == 0;
+      got.saturated = (k % 3) == 0;
+      update(c, b, 20_q16, f, lim, got);
+      for (auto [x, y] : {std::pair{want.u, got.u}, {want.e, got.e}, {want.ec, got.ec}, {want.dkp, got.dkp},
+                          {want.dki, got.dki}, {want.dkd, got.dkd}, {want.lambda_p, got.lambda_p},
+                          {want.lambda_d, got.lambda_d}, {want.gains.kp, got.gains.kp}, {want.gains.ki, got.gains.ki},
+                          {want.gains.kd, got.gains.kd}, {want.p_term, got.p_term}, {want.i_term, got.i_term},
+                          {want.d_term, got.d_term}})
+        LONGS_EQUAL(x.raw(), y.raw());
+      CHECK_EQUAL(want.fc2_on, got.fc2_on);
+      CHECK_EQUAL(want.saturated, got.saturated);
+      CHECK_EQUAL(a.i_q48, b.i_q48);
+    }
+  }
 }

@@ -243,3 +243,26 @@ TEST(Infer, OneInputMapInterpolates) {
   LONGS_EQUAL(s[0].raw(), infer1(s, fuzzify(a, q16::from_int(-5))).raw());
   LONGS_EQUAL(s[6].raw(), infer1(s, fuzzify(a, q16::from_int(50))).raw());
 }
+
+// The four firing strengths: non-negative and summing to exactly 1 (Q1.30) for any pair of
+// memberships, the product one equal to the rounded we * wc, and at a pair of peaks one rule at 1.
+TEST(Infer, FiringStrengthsArePartitionOfUnity) {
+  Rng rng;
+  for (int n = 0; n < 20000; ++n) {
+    const Membership me = fuzzify(kAxisE, q16::from_double(rng.uniform(-8, 8)));
+    const Membership mc = fuzzify(kAxisEc, q16::from_double(rng.uniform(-12, 12)));
+    const FiringRules f = fire(me, mc);
+    CHECK_EQUAL(me.lo, f.row);
+    CHECK_EQUAL(mc.lo, f.col);
+    std::int64_t sum = 0;
+    for (std::int32_t w : f.w) {
+      CHECK(w >= 0);
+      sum += w;
+    }
+    CHECK_EQUAL(std::int64_t{q30::one_raw}, sum);
+    LONGS_EQUAL((me.w * mc.w).raw(), f.w[3]);
+  }
+  const FiringRules at_peaks = fire(fuzzify(kAxisE, kAxisE.points[2]), fuzzify(kAxisEc, kAxisEc.points[4]));
+  LONGS_EQUAL(q30::one_raw, at_peaks.w[0]);
+  LONGS_EQUAL(0, at_peaks.w[1] | at_peaks.w[2] | at_peaks.w[3]);
+}

@@ -370,3 +370,27 @@ TEST(Fixed, BranchFreeRoundingEqualsDefinition) {
     CHECK_EQUAL(sat32_reference(v), detail::sat32(v));
   }
 }
+
+// mul64 / mac64 / umul64 are SMULL / SMLAL / UMULL by name on the Cortex-M (inline asm) and plain
+// C elsewhere: on the target this checks the asm against the C products (the test image runs them
+// at run time), on the host it checks the C path; extremes included.
+TEST(Fixed, WideningMultipliesAreExactProducts) {
+  Rng rng;
+  const std::int32_t edge[] = {kMin, kMin + 1, -1, 0, 1, kMax - 1, kMax};
+  for (std::int32_t a : edge)
+    for (std::int32_t b : edge) {
+      CHECK_EQUAL(std::int64_t{a} * b, detail::mul64(a, b));
+      CHECK_EQUAL(std::int64_t{a} * b + 12345, detail::mac64(12345, a, b));
+      CHECK_EQUAL(std::uint64_t{static_cast<std::uint32_t>(a)} * static_cast<std::uint32_t>(b),
+                  detail::umul64(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)));
+    }
+  for (int i = 0; i < 20000; ++i) {
+    const auto a = static_cast<std::int32_t>(rng.next()), b = static_cast<std::int32_t>(rng.next());
+    const auto acc = static_cast<std::int64_t>(rng.next() >> 2) - (std::int64_t{1} << 61);
+    CHECK_EQUAL(std::int64_t{a} * b, detail::mul64(a, b));
+    CHECK_EQUAL(acc + std::int64_t{a} * b, detail::mac64(acc, a, b));
+    CHECK_EQUAL(std::uint64_t{static_cast<std::uint32_t>(a)} * static_cast<std::uint32_t>(b),
+                detail::umul64(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)));
+  }
+  static_assert(detail::mul64(-3, 5) == -15 && detail::mac64(1, 2, 3) == 7 && detail::umul64(4, 5) == 20);
+}

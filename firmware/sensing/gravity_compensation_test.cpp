@@ -1,6 +1,7 @@
 #include "firmware/sensing/gravity_compensation.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include <CppUTest/TestHarness.h>
 
@@ -148,4 +149,44 @@ TEST(GravityCompensation, ExtremeParametersAndInputsSaturateNotWrap) {
     if (i % 2 == 0) CHECK(s[i].raw() > 0);
     else CHECK(s[i].raw() < 0);
   }
+}
+
+// compensate() (the header's M S_G form, constants derived in prepare()) against eq. 3 applied to
+// eq. 1 literally (compensate_sensor in the sensor frame, then R1^T R_s built as a matrix): the
+// same quantity with other roundings, so within a few Q15.16 LSB on random tools, mounts, poses
+// and wrenches (measured max 2 LSB).
+TEST(GravityCompensation, PerCycleFormEqualsTheLiteralForm) {
+  std::uint32_t s = 2024;
+  const auto u = [&s](double lo, double hi) {
+    s = s * 1664525u + 1013904223u;
+    return lo + (hi - lo) * static_cast<double>(s >> 8) / 16777216.0;
+  };
+  std::int32_t worst = 0;
+  for (int tool = 0; tool < 40; ++tool) {
+    GravityConfig c;
+    c.weight_n = q16::from_double(u(5, 200));
+    for (auto& v : c.cog_mm) v = q16::from_double(u(-150, 150));
+    for (std::size_t i = 0; i < 6; ++i) c.zero[i] = q16::from_double(i < 3 ? u(-5, 5) : u(-0.3, 0.3));
+    c.base_tilt_x_deg = q16::from_double(tool % 2 == 0 ? u(-5, 5) : 180 - u(0, 5));
+    c.base_tilt_y_deg = q16::from_double(u(-5, 5));
+    c.sensor_abc_deg = {q16::from_double(u(-180, 180)), q16::from_double(u(-10, 10)), q16::from_double(u(-10, 10))};
+    c.belt_abc_deg = {q16::from_double(u(-180, 180)), q16::from_double(u(-89, 89)), q16::from_double(u(-180, 180))};
+    const GravityModel m = prepare(c);
+    for (int k = 0; k < 50; ++k) {
+      const Pose6 p = pose(u(-180, 180), u(-89, 89), u(-180, 180));
+      Wrench6 raw;
+      for (std::size_t i = 0; i < 6; ++i) raw[i] = q16::from_double(i < 3 ? u(-250, 250) : u(-10, 10));
+      const Rot3 rs = sensor_rotation(m, p);
+      const Wrench6 sc = compensate_sensor(m, raw, rs);
+      const Rot3 to_belt = mul(m.belt_t, rs);
+      const Vec3 f = rot_apply(to_belt, Vec3{sc[0], sc[1], sc[2]}), t = rot_apply(to_belt, Vec3{sc[3], sc[4], sc[5]});
+      const Wrench6 literal{{f[0], f[1], f[2], t[0], t[1], t[2]}};
+      const Wrench6 fast = compensate(m, raw, p);
+      for (std::size_t i = 0; i < 6; ++i) {
+        const std::int32_t d = fast[i].raw() - literal[i].raw();
+        worst = d > worst ? d : (-d > worst ? -d : worst);
+      }
+    }
+  }
+  CHECK_TEXT(worst <= 4, StringFromFormat("max |fast - literal| = %d LSB", static_cast<int>(worst)).asCharString());
 }
