@@ -182,8 +182,9 @@ TEST(Infer, EqualsFullTskWeightedAverage) {
     const double ref = infer_ref(o, kAxisE, kAxisEc, e.to_double(), ec.to_double());
     max_err = std::fmax(max_err, std::fabs(got.to_double() - ref) * 65536.0);
   }
-  // Three lerps, each rounding once to Q16 (<= 0.5 LSB) plus the Q30 weight error.
-  CHECK(max_err <= 1.6);
+  // One rounding to Q16 (<= 0.5 LSB) over the four firing strengths, plus the Q30 strengths' own
+  // error (2^-30 relative: far below an LSB here). Measured 0.500 (three chained lerps: 1.6 allowed).
+  CHECK(max_err <= 0.51);
 }
 
 TEST(Infer, BilinearBetweenPeaks) {
@@ -203,7 +204,7 @@ TEST(Infer, BilinearBetweenPeaks) {
 
 // A weighted average never leaves the hull of the active singletons (no overshoot from rounding
 // beyond 1 LSB), and a constant table gives its constant exactly, even at the extremes of Q15.16.
-// (Singletons must span less than 32768: lerp's difference b - a saturates beyond that.)
+// (One weighted sum: the singletons may span the whole Q15.16 range.)
 TEST(Infer, StaysWithinTheActiveSingletons) {
   const FuzzyOutput o = scrambled_output();
   Rng rng;
