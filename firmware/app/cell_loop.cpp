@@ -17,6 +17,7 @@ CellModel prepare(const CellConfig& c) {
   const sensing::Vec3& r1 = c.gravity.belt_abc_deg;
   m.belt_in_base = sensing::rot_from_kuka_abc(r1[0], r1[1], r1[2]);
   m.limiter = rsi::LimiterConfig{c.max_step_mm, c.max_step_deg, c.max_total_mm, c.max_total_deg};
+  m.limiter_units = rsi::to_units(m.limiter);
   return m;
 }
 
@@ -182,7 +183,7 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
   const Pose6 requested{d[0], d[1], d[2], q16::zero(), q16::zero(), q16::zero()};
 
   // 7. Per-cycle and total limits.
-  const rsi::LimitResult lim = rsi::limit_correction(m.limiter, s.limiter, requested);
+  const rsi::LimitResult lim = rsi::limit_correction(m.limiter_units, s.limiter, requested);
   o.rkorr = lim.applied;
   o.limit_flags = lim.flags;
   if (retracting(s.sm) && low_force) s.backed_off_mm += fx::abs(m.press_sign * press);

@@ -58,9 +58,17 @@ bool valid(const LimiterConfig& c) {
   }
 }
 
+LimiterUnits to_units(const LimiterConfig& cfg) {
+  return {to_wire_units(fx::abs(cfg.max_step_mm)), to_wire_units(fx::abs(cfg.max_step_deg)),
+          to_wire_units(fx::abs(cfg.max_total_mm)), to_wire_units(fx::abs(cfg.max_total_deg))};
+}
+
 LimitResult limit_correction(const LimiterConfig& cfg, LimiterState& s, const Pose6& req) {
-  const std::int32_t step_mm = to_wire_units(fx::abs(cfg.max_step_mm)), step_deg = to_wire_units(fx::abs(cfg.max_step_deg));
-  const std::int32_t tot_mm = to_wire_units(fx::abs(cfg.max_total_mm)), tot_deg = to_wire_units(fx::abs(cfg.max_total_deg));
+  return limit_correction(to_units(cfg), s, req);
+}
+
+LimitResult limit_correction(const LimiterUnits& lim, LimiterState& s, const Pose6& req) {
+  const std::int32_t step_mm = lim.step_mm, step_deg = lim.step_deg, tot_mm = lim.total_mm, tot_deg = lim.total_deg;
   LimitResult res;
   auto& t = s.total_units;
   limit_one(step_mm, tot_mm, t[0], req.x, res.applied.x, s.total.x, 1U << 0, res);

@@ -52,4 +52,13 @@ bool valid(const LimiterConfig& cfg);
 
 LimitResult limit_correction(const LimiterConfig& cfg, LimiterState& state, const Pose6& requested);
 
+// The limits in wire units (1e-4 mm / 1e-4 deg), as limit_correction works with them. Derived once
+// per configuration (app::CellModel holds them), the per-cycle call converts nothing; the result
+// is the same as limit_correction(cfg, ...) with the config they came from.
+struct LimiterUnits {
+  std::int32_t step_mm = 0, step_deg = 0, total_mm = 0, total_deg = 0;
+};
+LimiterUnits to_units(const LimiterConfig& cfg);
+LimitResult limit_correction(const LimiterUnits& lim, LimiterState& state, const Pose6& requested);
+
 }  // namespace bf::rsi
