@@ -48,7 +48,7 @@ struct CellModel {
   q16 ramp_step_n{};               // f_ref_ramp * cycle
   Rot3 belt_in_base{};             // R1
   rsi::LimiterConfig limiter{};
-  rsi::LimiterUnits limiter_units{};  // the same limits in wire units (what step() passes on)
+  rsi::LimiterUnits limiter_units = rsi::to_units(rsi::LimiterConfig{});  // the same in wire units (what step() uses)
 };
 
 CellModel prepare(const CellConfig& c);

@@ -58,11 +58,6 @@ bool valid(const LimiterConfig& c) {
   }
 }
 
-LimiterUnits to_units(const LimiterConfig& cfg) {
-  return {to_wire_units(fx::abs(cfg.max_step_mm)), to_wire_units(fx::abs(cfg.max_step_deg)),
-          to_wire_units(fx::abs(cfg.max_total_mm)), to_wire_units(fx::abs(cfg.max_total_deg))};
-}
-
 LimitResult limit_correction(const LimiterConfig& cfg, LimiterState& s, const Pose6& req) {
   return limit_correction(to_units(cfg), s, req);
 }

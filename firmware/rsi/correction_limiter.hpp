@@ -19,6 +19,7 @@
 #include <cstdint>
 
 #include "firmware/common/types.hpp"
+#include "firmware/rsi/rsi_number.hpp"
 
 namespace bf::rsi {
 
@@ -58,7 +59,10 @@ LimitResult limit_correction(const LimiterConfig& cfg, LimiterState& state, cons
 struct LimiterUnits {
   std::int32_t step_mm = 0, step_deg = 0, total_mm = 0, total_deg = 0;
 };
-LimiterUnits to_units(const LimiterConfig& cfg);
+constexpr LimiterUnits to_units(const LimiterConfig& cfg) {
+  return {to_wire_units(fx::abs(cfg.max_step_mm)), to_wire_units(fx::abs(cfg.max_step_deg)),
+          to_wire_units(fx::abs(cfg.max_total_mm)), to_wire_units(fx::abs(cfg.max_total_deg))};
+}
 LimitResult limit_correction(const LimiterUnits& lim, LimiterState& state, const Pose6& requested);
 
 }  // namespace bf::rsi
