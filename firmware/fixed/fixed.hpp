@@ -31,11 +31,12 @@ constexpr std::int32_t sat32(std::int64_t v) {
   if (hi == (lo >> 31)) [[likely]] return lo;
   return hi < 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
 }
-// a * b as int64 (umul64: unsigned), and acc + a * b. On the Cortex-M (Thumb-2, DSP extension) these are one SMULL /
-// SMLAL: GCC 12 often emits a 64 x 64 multiply instead (sign words, MUL, MLA, UMULL: 4-5
-// instructions) when the widened operand is used more than once, so the target gets the
-// instruction by name. Compile-time evaluation and every other machine take the plain expression;
-// both are the exact product, so results are identical everywhere (golden vectors).
+// a * b as int64 (umul64: unsigned) and acc + a * b. On the Cortex-M (Thumb-2 with the DSP
+// extension) each is one SMULL / UMULL / SMLAL; GCC 12 often emits a 64 x 64 multiply instead (sign
+// words, MUL, MLA, UMULL: 4-5 instructions) when a widened operand is used more than once, so the
+// target gets the instruction by name. Compile-time evaluation and every other machine take the
+// plain expression; both are the exact product, so results are identical everywhere
+// (fixed_test.cpp compares them, the golden vectors compare host and target).
 constexpr std::int64_t mul64(std::int32_t a, std::int32_t b) {
 #if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__)
   if (!std::is_constant_evaluated()) {

@@ -4,12 +4,14 @@
 // 360 * 2^16, so 32767 deg and -32768 deg are as accurate as 0 deg).
 // Output: Q1.30 in [-1, 1].
 //
-// Method: a 1-degree table of sin(k deg), k = 0..90, computed at compile time, and the angle
-// addition formula for the remaining fraction d in [0, 1) deg:
+// Method: a 1-degree table of sin(k deg), computed at compile time (the quarter wave k = 0..90,
+// and from it sin k for k = 0..270 so that cos k = sin(k + 90) needs no quadrant switch), and the
+// angle addition formula for the remaining fraction d in [0, 1) deg:
 //   sin(k + d) = sin k * cos d + cos k * sin d,   cos(k + d) = cos k * cos d - sin k * sin d,
 // with sin d = d - d^3/6 and cos d = 1 - d^2/2 + d^4/24 (truncation below 1.3e-11 for
-// d < pi/180). The table costs 91 words; a call costs six 64-bit multiplies and two divisions
-// by constants. Error budget: table entries round to half an LSB (4.7e-10), the products and the
+// d < pi/180). The tables cost 362 words; a call costs three UMULLs for the powers, two divisions
+// by constants (multiplies) and four SMULL/SMLALs, all in 32-bit intermediates: 92 Cortex-M7
+// instructions (docs/mcu.md). Error budget: table entries round to half an LSB (4.7e-10), the products and the
 // series add a few more LSB. The stated bound kTrigMaxError = 3e-9 holds for every input: an
 // exhaustive run over every Q15.16 angle of two turns (the wrap is exact, so that is all of them)
 // measured 2.22e-9 = 2.4 LSB (`beltforce calib --fixed-check 1` prints it); trig_test.cpp checks

@@ -82,9 +82,8 @@ Wrench6 compensate_sensor(const GravityModel& m, const Wrench6& raw, const Rot3&
 }
 
 // The header's M S_G form: M applied as R1^T (R(A, B, C) (R_fs v)) to the zero-corrected force and
-// torque; the gravity force in T is the constant g_T, its torque G (R(A, B, C) r_F).
-// (The vectors go through memory between the rotations on purpose: fully unrolled into registers,
-// GCC 12 turns the 32 x 32 -> 64 products into 64 x 64 multiplies on the Cortex-M7, +30 %.)
+// torque; the gravity force in T is the constant g_T, its torque G (R(A, B, C) r_F). The rotations
+// inline (frames.hpp) with explicit SMULL/SMLAL: ~900 Cortex-M7 instructions per call.
 Wrench6 compensate(const GravityModel& m, const Wrench6& raw, const Pose6& flange_pose) {
   const Rot3 k = rot_from_pose(flange_pose);
   const auto to_belt = [&](const Vec3& v) { return rot_apply(m.belt_t, rot_apply(k, rot_apply(m.sensor_in_flange, v))); };
