@@ -188,7 +188,7 @@ class SensorThread {
       const hal::MonotonicClock clock;
       pollfd pf{port_.fd(), POLLIN, 0};
       while (!stop_.load()) {
-        poll(&pf, 1, 2);
+        poll(&pf, 1, 10);  // blocks until a request (a short timeout starved a one-CPU PREEMPT_RT guest)
         emu.pump(port_, clock.now_ns());
       }
       answers_ = emu.stats().sg_answers;

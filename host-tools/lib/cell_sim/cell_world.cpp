@@ -79,8 +79,8 @@ double Physics::true_force_this_cycle() {
   return f_contact_ > 0 ? std::max(0.0, f_contact_ + process_.process_noise_n()) : 0.0;
 }
 
-CellWorld::CellWorld(const Scenario& sc, const BladeProfile& profile)
-    : sc_(sc), physics_(sc, profile), tool_(make_tool(sc)), rng_(sc.seed * 104729), robot_(robot_config(sc)) {}
+CellWorld::CellWorld(const Scenario& sc, const BladeProfile& profile, const emu::RobotEmulatorConfig* robot)
+    : sc_(sc), physics_(sc, profile), tool_(make_tool(sc)), rng_(sc.seed * 104729), robot_(robot ? *robot : robot_config(sc)) {}
 
 emu::RobotEmulatorConfig CellWorld::robot_config(const Scenario& sc) {
   emu::RobotEmulatorConfig r;

@@ -80,7 +80,8 @@ class CellWorld {
  public:
   static constexpr double kSurfaceZ = 800.0;  // belt surface along the robot's base Z (mm)
 
-  CellWorld(const Scenario& sc, const BladeProfile& profile);
+  // `robot` replaces robot_config(sc) when given (the real-time mode: the shipped RSI settings).
+  CellWorld(const Scenario& sc, const BladeProfile& profile, const emu::RobotEmulatorConfig* robot = nullptr);
 
   // Cell configuration as the coprocessor must run it in this world: `base` (controller choice,
   // scenario) with the tool's identified gravity parameters seen through the ATI emulator.

@@ -134,7 +134,13 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   facts = RealtimeFacts{};
   facts.relaxed_limits = o.relaxed_limits;
 
-  CellWorld world(sc, profile);
+  // The robot as shipped (docs/robot-config): HOLDON=0, a late cycle holds instead of repeating
+  // the last increment; RSI's Timeout of 100 late cycles, or practically none on an emulated
+  // machine, where 4 ms cycles are late by the hundred (the count is reported either way).
+  emu::RobotEmulatorConfig robot_cfg = CellWorld::robot_config(sc);
+  robot_cfg.holdon = false;
+  if (o.relaxed_limits) robot_cfg.timeout = 1'000'000;
+  CellWorld world(sc, profile, &robot_cfg);
   emulators::AtiEmulatorConfig ecfg;
   ecfg.model_bus_timing = false;  // vcan has no bus time; answer as soon as the request is read
   ecfg.turnaround_ns = 0;
@@ -194,7 +200,7 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     set_fifo(o.rt_priority > 0 ? std::min(99, o.rt_priority + 10) : 0);  // the sensor is separate hardware
     pollfd pf{sensor_can.fd(), POLLIN, 0};
     while (!stop_sensor.load()) {
-      poll(&pf, 1, 1);  // blocks: a busy loop would starve a one-CPU VM
+      poll(&pf, 1, 10);  // blocks until a request: no timed wake-ups (bus timing is off), 10 ms to see stop
       std::lock_guard<std::mutex> g(mu);
       sensor.pump(sensor_can, clock.now_ns() - t0);
     }
@@ -383,11 +389,12 @@ std::string realtime_section(const std::vector<RunResult>& runs, const std::vect
         "The robot emulator sent RSI over UDP on 127.0.0.1 in real time; the ATI emulator answered beltforced's "
         "driver on the CAN interface; commands went as SDO writes, force and state came back as TPDOs (the force "
         "columns above are beltforced's compensated force as its TPDO1 reports it, one TPDO period behind; the "
-        "gain columns of the traces are empty: the gains are not in the telemetry).\n";
+        "gain columns of the traces are empty: the gains are not in the telemetry). The robot runs the shipped RSI "
+        "settings: HOLDON=0 (a late cycle holds).\n";
   if (!facts.empty() && facts[0].relaxed_limits)
     md << "\n**Relaxed time limits** (emulated machine): sample age 200 ms, sensor timeout 500 ms, RSI missing 100 "
-          "cycles, step budget 100 ms, robot Delay rise 1000, 50 ms per sensor request. Latency figures from a TCG "
-          "VM are emulated, not a real-time claim.\n";
+          "cycles, step budget 100 ms, robot Delay rise 1000, 50 ms per sensor request; the robot emulator's RSI Timeout "
+          "raised from 100 late cycles to 10^6. Latency figures from a TCG VM are emulated, not a real-time claim.\n";
   md << "\n| run | reached FORCE | robot cycles | replies ok | late (robot's Delay) | stale IPOC | RTT p50 / p99 / p99.9 / max us | "
         "emulator slips | beltforced cycles | late replies (budget) | gaps / missed cycles | step p50 / p99 / max us | "
         "latched fault | beltforced exit | TPDO1 / TPDO2 / EMCY | SDO ok / aborts |\n"

@@ -26,7 +26,8 @@ struct RealtimeOptions {
   std::string work_dir;      // parameter records and beltforced logs go here
   // Emulated machines (the TCG VM): a cycle can stall for tens of ms there. Widens beltforced's
   // time limits (sample age 200 ms, sensor timeout 500 ms, RSI missing 100 cycles, step budget
-  // 100 ms, robot Delay rise 1000, 50 ms per sensor request); the summary says so.
+  // 100 ms, robot Delay rise 1000, 50 ms per sensor request) and the robot's RSI Timeout (100 late
+  // cycles -> practically none); the summary says so.
   bool relaxed_limits = false;
   int rt_priority = 80;      // robot thread; the sensor thread runs 10 above (0: no SCHED_FIFO)
   int startup_timeout_ms = 10000;

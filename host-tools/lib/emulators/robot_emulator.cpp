@@ -366,10 +366,23 @@ void collect(hal::UdpLink& link, RobotEmulator& emu, const UdpRunOptions& o, std
 RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
   hal::UdpLink link;
   if (!link.open(o.bind)) throw std::runtime_error("robot emulator: cannot open UDP socket: " + link.error());
-  if (o.realtime_priority) {
+  // SCHED_FIFO for the run only: a caller left FIFO afterwards (plots, a child process inheriting
+  // it) starves a one-CPU PREEMPT_RT guest's interrupt threads (priority 50): it hung the VM.
+  const int policy_before = sched_getscheduler(0);
+  sched_param param_before{};
+  (void)sched_getparam(0, &param_before);
+  struct RestorePolicy {
+    bool active;
+    int policy;
+    sched_param param;
+    ~RestorePolicy() {
+      if (active) (void)sched_setscheduler(0, policy, &param);
+    }
+  } restore{false, policy_before, param_before};
+  if (o.realtime_priority && policy_before >= 0) {
     sched_param sp{};
     sp.sched_priority = 80;
-    (void)sched_setscheduler(0, SCHED_FIFO, &sp);
+    restore.active = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
   }
   const hal::MonotonicClock clock;
   const auto cycle_ns = static_cast<std::uint64_t>(emu.config().cycle_s * 1e9 + 0.5);
