@@ -24,7 +24,7 @@ set(BF_TARGET_CPPUTEST_DIR ${PROJECT_SOURCE_DIR}/build/target-cache/cpputest-m7 
 #                        + control::update (FC1 + FC2 + PID + clamp). The target, 2000, is the gate.
 #   BF_FULL_STEP_BUDGET  bench group 1: sensing::compensate + the cell's whole app::step in FORCE
 #                        (also command, supervisor, state machine, selection, correction-frame rotation,
-#                        POSCORR limiter). A regression guard at the measured worst case (2544) + ~6 %.
+#                        POSCORR limiter). A regression guard at the measured worst case (2520) + ~7 %.
 # Build dirs configured before this change cache the old full-step guard (5500, on group 1): drop it
 # so the gate takes its new meaning and value there too.
 if(BF_STEP_BUDGET STREQUAL "5500")

@@ -1,5 +1,6 @@
 // `beltforce step`: the Fig. 8 step-response comparison (table on stdout, CSV + PNG via gnuplot).
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -59,7 +60,12 @@ int run_step_cmd(const bf::cli::Args& args) {
                 m.oscillations);
   }
   if (!out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
     std::ofstream csv(out_dir + "/step.csv");
+    if (!csv) {
+      std::fprintf(stderr, "beltforce step: cannot write %s/step.csv\n", out_dir.c_str());
+      return 1;
+    }
     csv << "t";
     for (std::size_t j = 0; j < ctrls.size(); ++j) csv << ",F" << j;
     csv << "\n";
