@@ -31,8 +31,13 @@ ToolTruth make_tool(const Scenario& sc) {
 void configure_identified(sensing::GravityConfig& g, const ToolTruth& tool, const Scenario& sc, const WrenchD& extra_zero) {
   g.weight_n = qd(tool.weight_n);
   g.cog_mm = {qd(tool.cog_mm.x()), qd(tool.cog_mm.y()), qd(tool.cog_mm.z())};
-  for (std::size_t i = 0; i < 6; ++i) g.zero[i] = qd(tool.zero(static_cast<int>(i)) + extra_zero[i]);
-  g.zero[2] = g.zero[2] + qd(sc.residual_mean_n);
+  // The residual's mean as a zero-force error along the belt normal at the nominal grinding pose
+  // (A 0, B presentation, C 180): the firmware subtracts zero, so an error d in it reads as
+  // -(R d) along the normal; d = -mean R^T n makes the compensated normal force at that pose off by
+  // exactly residual_mean_n (it was put on the sensor's z, which the 30 deg presentation projects
+  // by cos 30).
+  const Eigen::Vector3d d = -sc.residual_mean_n * (kuka_rot(0.0, sc.presentation_b_deg, 180.0).transpose() * Eigen::Vector3d::UnitZ());
+  for (std::size_t i = 0; i < 6; ++i) g.zero[i] = qd(tool.zero(static_cast<int>(i)) + extra_zero[i] + (i < 3 ? d(static_cast<int>(i)) : 0.0));
 }
 
 WrenchD emulator_zero_offset(const emulators::AtiEmulatorConfig& ecfg) {
