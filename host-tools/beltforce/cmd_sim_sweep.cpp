@@ -2,6 +2,8 @@
 // deviation, positioning error, noise and compensation residual; a single run's removal error or
 // band is one sample of a distribution, so claims about a controller are made over the sweep
 // (mean, worst, how many seeds meet the target), never from a lucky seed.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -98,6 +100,7 @@ int run_sim_sweep(const bf::cli::Args& args) {
     return 2;
   }
   const auto choices = controllers_of(sc);
+  const bool progress = isatty(STDERR_FILENO) != 0;  // a log gets the table, not carriage returns
   std::map<std::string, Tally> tally;  // by label, printed in the scenario's order
   std::ostringstream csv;
   csv << "seed,controller,band_min,band_max,true_min,true_max,rms_error,max_abs_error,removal_error_pct,completed,faults\n";
@@ -112,9 +115,9 @@ int run_sim_sweep(const bf::cli::Args& args) {
           << m.true_min << "," << m.true_max << "," << m.rms_error << "," << m.max_abs_error << ","
           << m.removal_mean_error_pct << "," << (m.completed ? 1 : 0) << "," << m.fault_count << "\n";
     }
-    std::fprintf(stderr, "\rseed %ld/%ld", s - first + 1, seeds);
+    if (progress) std::fprintf(stderr, "\rseed %ld/%ld", s - first + 1, seeds);
   }
-  std::fprintf(stderr, "\n");
+  if (progress) std::fprintf(stderr, "\n");
 
   std::ostringstream md;
   md << "# Seed sweep: " << sc.name << "\n\n" << seeds << " seeds (" << first << ".." << first + seeds - 1
