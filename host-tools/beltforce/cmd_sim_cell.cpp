@@ -143,10 +143,11 @@ int run_sim_cell(const bf::cli::Args& args) {
   std::filesystem::create_directories(out);
   rt.work_dir = out;
   const auto choices = bf::cellsim::controllers_of(sc);
+  const bool bar = !quiet && isatty(STDERR_FILENO) != 0;  // a log gets the summary, not the bar's redraws
   std::vector<bf::cellsim::RunResult> runs;
   std::vector<bf::cellsim::RealtimeFacts> facts;
   for (std::size_t i = 0; i < choices.size(); ++i) {
-    if (!quiet) progress(i, choices.size(), choices[i].label);
+    if (bar) progress(i, choices.size(), choices[i].label);
     if (!realtime) {
       runs.push_back(bf::cellsim::run_cell(sc, profile, choices[i]));
       continue;
@@ -159,7 +160,7 @@ int run_sim_cell(const bf::cli::Args& args) {
       return 3;
     }
   }
-  if (!quiet) progress(choices.size(), choices.size(), "done");
+  if (bar) progress(choices.size(), choices.size(), "done");
   std::string summary = bf::cellsim::write_report(sc, runs, out);
   int rc = 0;
   if (realtime) {
