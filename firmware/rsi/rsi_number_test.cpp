@@ -168,3 +168,109 @@ TEST(RsiNumber, FromWireUnitsEqualsExactRatio) {
   CHECK_EQUAL(INT32_MIN, from_wire_units(-327680000).raw());
   CHECK_EQUAL(INT32_MIN, from_wire_units(INT32_MIN).raw());
 }
+
+namespace {
+
+// Writes [-]ip[.frac with nd digits] into buf (no printf: exact control of every digit).
+std::size_t decimal_text(char* buf, bool neg, std::uint32_t ip, std::uint64_t frac, int nd) {
+  char tmp[40];
+  std::size_t n = 0;
+  for (int d = 0; d < nd; ++d, frac /= 10U) tmp[n++] = static_cast<char>('0' + frac % 10U);
+  if (nd > 0) tmp[n++] = '.';
+  do {
+    tmp[n++] = static_cast<char>('0' + ip % 10U);
+    ip /= 10U;
+  } while (ip != 0);
+  if (neg) tmp[n++] = '-';
+  for (std::size_t k = 0; k < n; ++k) buf[k] = tmp[n - 1 - k];
+  buf[n] = '\0';  // FAIL() prints it
+  return n;
+}
+
+// parse_q16 against q16::ratio(+-(ip * 10^nd + frac), 10^nd), the exact rounded quotient; values
+// beyond q16 must be OutOfRange where ratio saturates. nd <= 9 keeps 2 * num * 2^16 in int64.
+void expect_ratio(bool neg, std::uint32_t ip, std::uint64_t frac, int nd) {
+  char buf[40];
+  const std::size_t n = decimal_text(buf, neg, ip, frac, nd);
+  std::int64_t den = 1;
+  for (int d = 0; d < nd; ++d) den *= 10;
+  const std::int64_t num = static_cast<std::int64_t>(ip) * den + static_cast<std::int64_t>(frac);
+  // In range iff the exact value rounds inside [-2^31, 2^31 - 1] raw: compare 2*num*2^16 with
+  // (2*limit + 1)*den, rounding ties away from zero (away = out for the positive edge).
+  const std::int64_t twice = 2 * num * 65536;
+  const bool in_range = neg ? twice < (2 * 2147483648LL + 1) * den : twice < (2 * 2147483647LL + 1) * den;
+  q16 got = q16::from_raw(123456789);
+  const NumberError e = parse_q16(std::string_view(buf, n), got);
+  if (!in_range) {
+    if (e != NumberError::OutOfRange) FAIL(buf);
+    return;
+  }
+  if (e != NumberError::Ok || got.raw() != q16::ratio(neg ? -num : num, den).raw()) FAIL(buf);
+}
+
+}  // namespace
+
+// The 32-bit fast path (<= 6 fraction digits) and the 64-bit one (7..17) against the exact ratio:
+// every 0..4-digit fraction of a few integer parts (both signs), the decimals on either side of
+// every 7th half-LSB point in 5 and 6 digits, random 7..9-digit fractions, the range edges,
+// negative zero, the longest accepted text and exact ties (which need 17 digits: 2^-17 = 5^17/10^17).
+TEST(RsiNumber, DenseDecimalsEqualTheExactRatio) {
+  for (std::uint32_t ip : {0U, 1U, 445U, 32767U}) {
+    for (int nd = 0; nd <= 4; ++nd) {
+      std::uint64_t den = 1;
+      for (int d = 0; d < nd; ++d) den *= 10;
+      for (std::uint64_t f = 0; f < den; ++f) {
+        expect_ratio(false, ip, f, nd);
+        expect_ratio(true, ip, f, nd);
+      }
+    }
+  }
+  // Around every half-LSB point in 5 and 6 digits: f / 10^nd closest to (2k + 1) / 2^17.
+  for (int nd = 5; nd <= 6; ++nd) {
+    std::uint64_t den = 1;
+    for (int d = 0; d < nd; ++d) den *= 10;
+    for (std::uint64_t k = 0; k < 65536; k += 7) {
+      const std::uint64_t f = ((2 * k + 1) * den) >> 17;
+      for (std::uint64_t g = f == 0 ? 0 : f - 1; g <= f + 1 && g < den; ++g) {
+        expect_ratio(false, 12U, g, nd);
+        expect_ratio(true, 32767U, g, nd);
+      }
+    }
+  }
+  // 7..9 digits (the 64-bit path; longer ones are checked against the old code in
+  // tests/host/rsi_parser_diff_test.cpp): random fractions.
+  Lcg r;
+  for (int nd = 7; nd <= 9; ++nd) {
+    std::uint64_t den = 1;
+    for (int d = 0; d < nd; ++d) den *= 10;
+    for (int k = 0; k < 5000; ++k) {
+      const std::uint64_t f = ((static_cast<std::uint64_t>(r.next()) << 20) ^ r.next()) % den;
+      expect_ratio((k & 1) != 0, r.next() % 32769U, f, nd);
+    }
+  }
+  // Edges: +-32767.x, -32768.x, negative zero in every length, the longest accepted text.
+  for (int nd = 0; nd <= 6; ++nd) {
+    std::uint64_t den = 1;
+    for (int d = 0; d < nd; ++d) den *= 10;
+    for (std::uint64_t f : {std::uint64_t{0}, std::uint64_t{1}, den / 2, den - 1}) {
+      if (f >= den && nd > 0) continue;
+      expect_ratio(false, 32767U, nd == 0 ? 0 : f, nd);
+      expect_ratio(true, 32767U, nd == 0 ? 0 : f, nd);
+      expect_ratio(true, 32768U, nd == 0 ? 0 : f, nd);
+      expect_ratio(false, 32768U, nd == 0 ? 0 : f, nd);
+      expect_ratio(true, 0U, 0, nd);
+    }
+  }
+  CHECK_EQUAL(0, parsed_raw("-0"));
+  CHECK_EQUAL(0, parsed_raw("-0.000000"));
+  CHECK_EQUAL(0, parsed_raw("-0.00000000000000000000000000000"));  // 32 characters: the limit
+  CHECK_EQUAL(static_cast<int>(NumberError::TooLong), static_cast<int>(parse_error("-0.000000000000000000000000000000")));
+  // Exact ties (k + 1/2) / 2^16 need 17 digits: each rounds away from zero, its neighbour below does not.
+  CHECK_EQUAL(1, parsed_raw("0.00000762939453125"));
+  CHECK_EQUAL(-1, parsed_raw("-0.00000762939453125"));
+  CHECK_EQUAL(0, parsed_raw("0.00000762939453124"));
+  CHECK_EQUAL(32768, parsed_raw("0.49999237060546875"));  // (32767 + 1/2) / 2^16 -> 32768
+  CHECK_EQUAL(32767, parsed_raw("0.49999237060546874"));
+  CHECK_EQUAL(INT32_MAX, parsed_raw("32767.9999847412109374"));  // just below the tie to 2^31
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("32767.99999237060546875")));
+}

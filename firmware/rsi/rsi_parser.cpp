@@ -7,70 +7,111 @@
 namespace bf::rsi {
 namespace {
 
-constexpr bool is_ws(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
-constexpr bool is_name_start(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
-constexpr bool is_name_char(char c) {
-  return is_name_start(c) || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == ':';
-}
-// Characters an IPOC token may hold: printable ASCII that needs no escaping when echoed.
-constexpr bool is_ipoc_char(char c) { return c > ' ' && c <= '~' && c != '<' && c != '>' && c != '&' && c != '"' && c != '\''; }
+// Cortex-M7 cost (docs/mcu.md, bench group 9): every character class is one table load and one
+// test, the cursor is a pair of pointers (no string_view bounds checks per character), names are
+// compared by length and a packed key of their first four bytes (no memcmp calls), and each known
+// element's values are matched to their names in one pass over its attributes.
+enum CharClass : std::uint8_t {
+  kWs = 1U << 0,         // ' ' '\t' '\n' '\r'
+  kNameStart = 1U << 1,  // A-Z a-z _
+  kNameChar = 1U << 2,   // name start, 0-9 - . :
+  kStopDq = 1U << 3,     // ends a "-quoted value: '"' (its end), '<' '&' (refused)
+  kStopSq = 1U << 4,     // ends a '-quoted value: '\'' (its end), '<' '&' (refused)
+  // Characters an IPOC token may hold: printable ASCII that needs no escaping when echoed.
+  kIpocChar = 1U << 5,
+};
 
-constexpr char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
-constexpr bool iequal(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (lower(a[i]) != lower(b[i])) return false;
+constexpr std::array<std::uint8_t, 256> make_classes() {
+  std::array<std::uint8_t, 256> t{};
+  for (int i = 0; i < 256; ++i) {
+    const char c = static_cast<char>(i);
+    std::uint8_t m = 0;
+    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') m |= kWs;
+    const bool start = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
+    if (start) m |= kNameStart;
+    if (start || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == ':') m |= kNameChar;
+    if (c == '"' || c == '<' || c == '&') m |= kStopDq;
+    if (c == '\'' || c == '<' || c == '&') m |= kStopSq;
+    if (i > ' ' && i <= '~' && c != '<' && c != '>' && c != '&' && c != '"' && c != '\'') m |= kIpocChar;
+    t[static_cast<std::size_t>(i)] = m;
+  }
+  return t;
+}
+constexpr std::array<std::uint8_t, 256> kClass = make_classes();
+constexpr bool is(char c, std::uint8_t m) { return (kClass[static_cast<unsigned char>(c)] & m) != 0; }
+
+// A name in the input: its bytes, length and first four bytes packed (little-endian, zero-padded).
+struct Name {
+  const char* s = nullptr;
+  std::uint32_t n = 0;
+  std::uint32_t key = 0;
+};
+constexpr std::uint32_t pack4(const char* s, std::uint32_t n) {
+  std::uint32_t k = 0;
+  for (std::uint32_t i = 0; i < n && i < 4; ++i) k |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[i])) << (8 * i);
+  return k;
+}
+constexpr Name lit(std::string_view v) {
+  return {v.data(), static_cast<std::uint32_t>(v.size()), pack4(v.data(), static_cast<std::uint32_t>(v.size()))};
+}
+constexpr bool operator==(const Name& a, const Name& b) {
+  if (a.n != b.n || a.key != b.key) return false;
+  for (std::uint32_t i = 4; i < a.n; ++i)
+    if (a.s[i] != b.s[i]) return false;
   return true;
 }
 
 struct Attr {
-  std::string_view name;
-  std::string_view value;
+  Name name;
+  const char* value = nullptr;
+  std::uint32_t value_len = 0;
+  std::string_view value_view() const { return {value, value_len}; }
 };
 
 struct StartTag {
-  std::string_view name;
+  Name name;
   std::array<Attr, kMaxAttributes> attrs{};
   std::size_t count = 0;
   bool self_closing = false;
 };
 
-class Cursor {
- public:
-  explicit constexpr Cursor(std::string_view s) : s_(s) {}
-  constexpr bool at_end() const { return pos_ >= s_.size(); }
-  constexpr char peek() const { return s_[pos_]; }
-  constexpr bool starts_with(std::string_view p) const { return s_.substr(pos_).starts_with(p); }
-  constexpr void advance(std::size_t n) { pos_ += n; }
-  constexpr std::size_t pos() const { return pos_; }
-  constexpr std::string_view slice(std::size_t from, std::size_t to) const { return s_.substr(from, to - from); }
+struct Cursor {
+  const char* p;
+  const char* e;
+  constexpr bool at_end() const { return p == e; }
   constexpr bool skip_ws() {  // returns whether any whitespace was skipped
-    const std::size_t p = pos_;
-    while (!at_end() && is_ws(peek())) ++pos_;
-    return pos_ != p;
+    const char* const from = p;
+    while (p != e && is(*p, kWs)) ++p;
+    return p != from;
+  }
+  template <std::size_t N>
+  constexpr bool starts_with(const char (&t)[N]) const {
+    if (static_cast<std::size_t>(e - p) < N - 1) return false;
+    for (std::size_t i = 0; i + 1 < N; ++i)
+      if (p[i] != t[i]) return false;
+    return true;
   }
   // Skips past `term`; false when the input ends first.
   constexpr bool skip_past(std::string_view term) {
-    const std::size_t f = s_.find(term, pos_);
+    const std::string_view rest(p, static_cast<std::size_t>(e - p));
+    const std::size_t f = rest.find(term);
     if (f == std::string_view::npos) {
-      pos_ = s_.size();
+      p = e;
       return false;
     }
-    pos_ = f + term.size();
+    p += f + term.size();
     return true;
   }
-  constexpr ParseError name(std::string_view& out) {
-    if (at_end()) return ParseError::Truncated;
-    if (!is_name_start(peek())) return ParseError::BadSyntax;
-    const std::size_t p = pos_;
-    while (!at_end() && is_name_char(peek())) ++pos_;
-    out = slice(p, pos_);
+  constexpr ParseError name(Name& out) {
+    if (p == e) return ParseError::Truncated;
+    if (!is(*p, kNameStart)) return ParseError::BadSyntax;
+    const char* const from = p;
+    while (p != e && is(*p, kNameChar)) ++p;
+    out.s = from;
+    out.n = static_cast<std::uint32_t>(p - from);
+    out.key = pack4(from, out.n);
     return ParseError::Ok;
   }
-
- private:
-  std::string_view s_;
-  std::size_t pos_ = 0;
 };
 
 // After '<': name, attributes, '>' or '/>'.
@@ -81,15 +122,15 @@ ParseError parse_start_tag(Cursor& c, StartTag& t) {
   for (;;) {
     const bool ws = c.skip_ws();
     if (c.at_end()) return ParseError::Truncated;
-    if (c.peek() == '>') {
-      c.advance(1);
+    if (*c.p == '>') {
+      ++c.p;
       return ParseError::Ok;
     }
-    if (c.peek() == '/') {
-      c.advance(1);
+    if (*c.p == '/') {
+      ++c.p;
       if (c.at_end()) return ParseError::Truncated;
-      if (c.peek() != '>') return ParseError::BadSyntax;
-      c.advance(1);
+      if (*c.p != '>') return ParseError::BadSyntax;
+      ++c.p;
       t.self_closing = true;
       return ParseError::Ok;
     }
@@ -98,23 +139,21 @@ ParseError parse_start_tag(Cursor& c, StartTag& t) {
     if (ParseError e = c.name(a.name); e != ParseError::Ok) return e;
     c.skip_ws();
     if (c.at_end()) return ParseError::Truncated;
-    if (c.peek() != '=') return ParseError::BadSyntax;
-    c.advance(1);
+    if (*c.p != '=') return ParseError::BadSyntax;
+    ++c.p;
     c.skip_ws();
     if (c.at_end()) return ParseError::Truncated;
-    const char q = c.peek();
+    const char q = *c.p;
     if (q != '"' && q != '\'') return ParseError::BadSyntax;
-    c.advance(1);
-    const std::size_t from = c.pos();
-    for (;;) {
-      if (c.at_end()) return ParseError::Truncated;
-      const char ch = c.peek();
-      if (ch == q) break;
-      if (ch == '<' || ch == '&') return ParseError::BadSyntax;  // no entities in RSI values
-      c.advance(1);
-    }
-    a.value = c.slice(from, c.pos());
-    c.advance(1);
+    ++c.p;
+    const std::uint8_t stop = q == '"' ? kStopDq : kStopSq;
+    const char* const from = c.p;
+    while (c.p != c.e && !is(*c.p, stop)) ++c.p;
+    if (c.at_end()) return ParseError::Truncated;
+    if (*c.p != q) return ParseError::BadSyntax;  // '<' or '&': no entities in RSI values
+    a.value = from;
+    a.value_len = static_cast<std::uint32_t>(c.p - from);
+    ++c.p;
     for (std::size_t k = 0; k < t.count; ++k)
       if (t.attrs[k].name == a.name) return ParseError::DuplicateAttribute;
     if (t.count == kMaxAttributes) return ParseError::TooManyAttributes;
@@ -132,25 +171,35 @@ ParseError from_number(NumberError e) {
   }
 }
 
-// Reads the six named values of a known element into v[0..5], each within +-limit[i].
-ParseError read_six(const StartTag& t, const std::array<std::string_view, 6>& names,
-                    const std::array<fx::q16, 6>& limit, std::array<fx::q16, 6>& v) {
+// Reads the six named values of a known element into v[0..5], each within +-limit[i]. Errors are
+// reported in name order (the first missing or bad value by name, not by position in the tag).
+ParseError read_six(const StartTag& t, const std::array<Name, 6>& names, const std::array<fx::q16, 6>& limit,
+                    std::array<fx::q16, 6>& v) {
+  std::array<const Attr*, 6> found{};  // attribute names are unique (parse_start_tag)
+  for (std::size_t k = 0; k < t.count; ++k) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (t.attrs[k].name == names[i]) {
+        found[i] = &t.attrs[k];
+        break;
+      }
+    }
+  }
   for (std::size_t i = 0; i < 6; ++i) {
-    const Attr* found = nullptr;
-    for (std::size_t k = 0; k < t.count; ++k)
-      if (t.attrs[k].name == names[i]) found = &t.attrs[k];
-    if (found == nullptr) return ParseError::MissingAttribute;
+    if (found[i] == nullptr) return ParseError::MissingAttribute;
     fx::q16 x;
-    if (ParseError e = from_number(parse_q16(found->value, x)); e != ParseError::Ok) return e;
+    if (ParseError e = from_number(parse_q16(found[i]->value_view(), x)); e != ParseError::Ok) return e;
     if (fx::abs(x) > limit[i] || x == fx::q16::min()) return ParseError::OutOfRange;
     v[i] = x;
   }
   return ParseError::Ok;
 }
 
-constexpr std::array<std::string_view, 6> kPoseNames{"X", "Y", "Z", "A", "B", "C"};
-constexpr std::array<std::string_view, 6> kAxisNames{"A1", "A2", "A3", "A4", "A5", "A6"};
-constexpr std::array<std::string_view, 6> kExtNames{"E1", "E2", "E3", "E4", "E5", "E6"};
+constexpr std::array<Name, 6> kPoseNames{lit("X"), lit("Y"), lit("Z"), lit("A"), lit("B"), lit("C")};
+constexpr std::array<Name, 6> kAxisNames{lit("A1"), lit("A2"), lit("A3"), lit("A4"), lit("A5"), lit("A6")};
+constexpr std::array<Name, 6> kExtNames{lit("E1"), lit("E2"), lit("E3"), lit("E4"), lit("E5"), lit("E6")};
+constexpr Name kRIstName = lit("RIst"), kRSolName = lit("RSol"), kAIPosName = lit("AIPos"),
+               kASPosName = lit("ASPos"), kEIPosName = lit("EIPos"), kDelayName = lit("Delay"),
+               kIpocName = lit("IPOC"), kRobName = lit("Rob"), kDName = lit("D");
 constexpr std::array<fx::q16, 6> kPoseLimit{kMaxCartesianMm, kMaxCartesianMm, kMaxCartesianMm,
                                             kMaxAngleDeg,    kMaxAngleDeg,    kMaxAngleDeg};
 constexpr std::array<fx::q16, 6> kAxisLimit{kMaxAxisDeg, kMaxAxisDeg, kMaxAxisDeg,
@@ -169,25 +218,29 @@ ParseError read_pose(const StartTag& t, Pose6& p) {
 // A known child of <Rob>; returns its Element bit (0 for unknown) or an error.
 ParseError apply_child(const StartTag& t, RobPacket& out, std::uint16_t& bit) {
   bit = 0;
-  const std::string_view n = t.name;
+  const Name& n = t.name;
   ParseError e = ParseError::Ok;
-  if (n == "RIst") bit = kRIst, e = read_pose(t, out.rist);
-  else if (n == "RSol") bit = kRSol, e = read_pose(t, out.rsol);
-  else if (n == "AIPos") bit = kAIPos, e = read_six(t, kAxisNames, kAxisLimit, out.aipos.v);
-  else if (n == "ASPos") bit = kASPos, e = read_six(t, kAxisNames, kAxisLimit, out.aspos.v);
-  else if (n == "EIPos") bit = kEIPos, e = read_six(t, kExtNames, kExtLimit, out.eipos.v);
-  else if (n == "Delay") {
+  if (n == kRIstName) bit = kRIst, e = read_pose(t, out.rist);
+  else if (n == kRSolName) bit = kRSol, e = read_pose(t, out.rsol);
+  else if (n == kAIPosName) bit = kAIPos, e = read_six(t, kAxisNames, kAxisLimit, out.aipos.v);
+  else if (n == kASPosName) bit = kASPos, e = read_six(t, kAxisNames, kAxisLimit, out.aspos.v);
+  else if (n == kEIPosName) bit = kEIPos, e = read_six(t, kExtNames, kExtLimit, out.eipos.v);
+  else if (n == kDelayName) {
     bit = kDelay;
     const Attr* d = nullptr;
     for (std::size_t k = 0; k < t.count; ++k)
-      if (t.attrs[k].name == "D") d = &t.attrs[k];
-    e = d == nullptr ? ParseError::MissingAttribute : from_number(parse_uint(d->value, kMaxDelay, out.delay));
-  } else if (n == "IPOC") bit = kIpocElement;
+      if (t.attrs[k].name == kDName) d = &t.attrs[k];
+    e = d == nullptr ? ParseError::MissingAttribute : from_number(parse_uint(d->value_view(), kMaxDelay, out.delay));
+  } else if (n == kIpocName) bit = kIpocElement;
   if (e != ParseError::Ok) return e;
   if (bit != 0 && out.has(static_cast<Element>(bit))) return ParseError::DuplicateElement;
   out.present = static_cast<std::uint16_t>(out.present | bit);
   return ParseError::Ok;
 }
+
+// `type` in any case (Type, TYPE, tYpE): OR-ing 0x20 into each byte lower-cases A-Z, and only 'T'/'t',
+// 'Y'/'y', 'P'/'p', 'E'/'e' become the bytes of "type" that way.
+constexpr bool is_type_any_case(const Name& n) { return n.n == 4 && (n.key | 0x20202020U) == lit("type").key; }
 
 // Skips whitespace, comments and processing instructions between top-level items. Returns
 // Truncated for an unterminated one; BadSyntax for <!DOCTYPE and other declarations.
@@ -195,11 +248,11 @@ ParseError skip_misc(Cursor& c, bool allow_pi) {
   for (;;) {
     c.skip_ws();
     if (c.starts_with("<!--")) {
-      c.advance(4);
+      c.p += 4;
       if (!c.skip_past("-->")) return ParseError::Truncated;
     } else if (c.starts_with("<?")) {
       if (!allow_pi) return ParseError::BadSyntax;
-      c.advance(2);
+      c.p += 2;
       if (!c.skip_past("?>")) return ParseError::Truncated;
     } else if (c.starts_with("<!")) {
       return ParseError::BadSyntax;
@@ -209,63 +262,63 @@ ParseError skip_misc(Cursor& c, bool allow_pi) {
   }
 }
 
-ParseError take_ipoc(std::string_view text, RobPacket& out) {
-  std::size_t b = 0, e = text.size();
-  while (b < e && is_ws(text[b])) ++b;
-  while (e > b && is_ws(text[e - 1])) --e;
-  const std::string_view tok = text.substr(b, e - b);
-  if (tok.empty()) return ParseError::Ok;  // whitespace around a comment; emptiness checked at close
-  if (out.ipoc.len != 0 || tok.size() > kMaxIpoc) return ParseError::BadIpoc;
-  for (std::size_t i = 0; i < tok.size(); ++i) {
-    if (!is_ipoc_char(tok[i])) return ParseError::BadIpoc;
-    out.ipoc.text[i] = tok[i];
+ParseError take_ipoc(const char* b, const char* e, RobPacket& out) {
+  while (b < e && is(*b, kWs)) ++b;
+  while (e > b && is(e[-1], kWs)) --e;
+  const auto n = static_cast<std::size_t>(e - b);
+  if (n == 0) return ParseError::Ok;  // whitespace around a comment; emptiness checked at close
+  if (out.ipoc.len != 0 || n > kMaxIpoc) return ParseError::BadIpoc;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!is(b[i], kIpocChar)) return ParseError::BadIpoc;
+    out.ipoc.text[i] = b[i];
   }
-  out.ipoc.len = static_cast<std::uint8_t>(tok.size());
+  out.ipoc.len = static_cast<std::uint8_t>(n);
   return ParseError::Ok;
 }
 
 ParseError parse_body(Cursor& c, RobPacket& out) {
   if (ParseError e = skip_misc(c, true); e != ParseError::Ok) return e;
   if (c.at_end()) return ParseError::Empty;
-  if (c.peek() != '<') return ParseError::BadSyntax;
-  c.advance(1);
+  if (*c.p != '<') return ParseError::BadSyntax;
+  ++c.p;
   StartTag tag;
   if (ParseError e = parse_start_tag(c, tag); e != ParseError::Ok) return e;
-  if (tag.name != "Rob") return ParseError::NotRob;
+  if (!(tag.name == kRobName)) return ParseError::NotRob;
   // Peers write Type or TYPE; the value is not checked, but two spellings at once are ambiguous.
   std::size_t types = 0;
   for (std::size_t k = 0; k < tag.count; ++k)
-    if (iequal(tag.attrs[k].name, "type")) ++types;
+    if (is_type_any_case(tag.attrs[k].name)) ++types;
   if (types > 1) return ParseError::DuplicateAttribute;
   bool any_child = false;
   if (!tag.self_closing) {
-    std::array<std::string_view, kMaxDepth + 1> open{};
+    std::array<Name, kMaxDepth + 1> open{};
     std::size_t depth = 1;
     open[0] = tag.name;
     bool in_ipoc = false;  // the open element is <Rob>'s IPOC child
     while (depth > 0) {
-      const std::size_t text_from = c.pos();
-      while (!c.at_end() && c.peek() != '<') c.advance(1);
+      const char* const text_from = c.p;
+      while (c.p != c.e && *c.p != '<') ++c.p;
       if (c.at_end()) return ParseError::Truncated;
       if (in_ipoc) {
-        if (ParseError e = take_ipoc(c.slice(text_from, c.pos()), out); e != ParseError::Ok) return e;
+        if (ParseError e = take_ipoc(text_from, c.p, out); e != ParseError::Ok) return e;
       }
-      if (c.starts_with("<!--")) {
-        c.advance(4);
+      // At '<': "<!--" opens a comment; "<!" and "<?" are refused here.
+      if (c.e - c.p >= 2 && (c.p[1] == '!' || c.p[1] == '?')) {
+        if (!c.starts_with("<!--")) return ParseError::BadSyntax;
+        c.p += 4;
         if (!c.skip_past("-->")) return ParseError::Truncated;
         continue;
       }
-      if (c.starts_with("<!") || c.starts_with("<?")) return ParseError::BadSyntax;
-      c.advance(1);
-      if (!c.at_end() && c.peek() == '/') {
-        c.advance(1);
-        std::string_view name;
+      ++c.p;
+      if (!c.at_end() && *c.p == '/') {
+        ++c.p;
+        Name name;
         if (ParseError e = c.name(name); e != ParseError::Ok) return e;
         c.skip_ws();
         if (c.at_end()) return ParseError::Truncated;
-        if (c.peek() != '>') return ParseError::BadSyntax;
-        c.advance(1);
-        if (name != open[depth - 1]) return ParseError::Unbalanced;
+        if (*c.p != '>') return ParseError::BadSyntax;
+        ++c.p;
+        if (!(name == open[depth - 1])) return ParseError::Unbalanced;
         if (in_ipoc) {
           if (out.ipoc.len == 0) return ParseError::BadIpoc;
           in_ipoc = false;
@@ -295,8 +348,8 @@ ParseError parse_body(Cursor& c, RobPacket& out) {
   for (;;) {
     if (ParseError e = skip_misc(c, false); e != ParseError::Ok) return e;
     if (c.at_end()) break;
-    if (c.peek() != '\0') return ParseError::TrailingGarbage;
-    c.advance(1);
+    if (*c.p != '\0') return ParseError::TrailingGarbage;
+    ++c.p;
   }
   if (!any_child) return ParseError::EmptyRob;
   if (!out.has(kIpocElement)) return ParseError::MissingIpoc;
@@ -309,7 +362,7 @@ ParseError parse_rob(std::string_view in, RobPacket& out) {
   out = RobPacket{};
   if (in.size() > kMaxPacket) return ParseError::Oversize;
   if (in.empty()) return ParseError::Empty;
-  Cursor c(in);
+  Cursor c{in.data(), in.data() + in.size()};
   return parse_body(c, out);
 }
 
