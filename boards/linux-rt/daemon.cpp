@@ -17,7 +17,6 @@
 namespace bf::linuxrt {
 
 namespace {
-constexpr std::uint64_t kNewSessionAfterNs = RsiSession::kReconnectGapNs;  // robot silent 1 s: RSI_OFF / RSI_ON
 // How long a safe stop waits for the robot's next packet. Waiting moves nothing (no packet, no
 // correction), so it can be generous: a jittery network or a 12 ms cycle must not lose the
 // final zero reply. Well inside the unit's TimeoutStopSec.
@@ -63,6 +62,7 @@ bool Daemon::apply_parameters(const params::ParamSet& p, bool first) {
   model_ = app::prepare(params_.cell);
   gravity_ = sensing::prepare(params_.cell.gravity);
   if (first) app::init(params_.cell, cell_);
+  if (link_) link_->set_session_config(session_config());
   stats_ = first ? LoopStats(params_.cell.cycle_us, params_.cell.step_budget_us) : stats_;
   return true;
 }
@@ -123,6 +123,7 @@ bool Daemon::start() {
   rsi::LinkConfig lc;
   lc.robot = opt_.robot;
   lc.sen_type.set(opt_.sen_type);
+  lc.session = session_config();
   link_.emplace(udp_, lc, &cell_.faults);
 
   // signals arrive as events of the loop, never as asynchronous handlers
@@ -243,7 +244,8 @@ void Daemon::on_timer(std::uint64_t now) {
   const std::uint64_t cycle_ns = std::uint64_t{params_.cell.cycle_us} * 1000u;
   if (last_packet_ns_ != 0 && now > last_packet_ns_ + cycle_ns) {
     const auto missing = static_cast<std::uint32_t>((now - last_packet_ns_) / cycle_ns);
-    if (missing > gap_cycles_reported_ && now - last_packet_ns_ < kNewSessionAfterNs) {
+    // (past the session gap the robot has stopped RSI: the next packet opens a new session)
+    if (missing > gap_cycles_reported_ && !rsi::silent_too_long(link_->config().session, link_->session(), now)) {
       app::on_rsi_gap(params_.cell, cell_, missing);
       gap_cycles_reported_ = missing;
     }
@@ -258,29 +260,16 @@ void Daemon::on_timer(std::uint64_t now) {
 }
 
 void Daemon::on_rsi(std::uint64_t t_wake) {
-  // After the reconnect gap the robot may open its new session with old RSI's greeting: the link
-  // must take it as one, not as a packet without IPOC (fault 203).
-  if (session_.restart_link_due(t_wake)) link_->restart();
   for (;;) {
-    const rsi::PollResult r = link_->poll();
+    // The link tells a new RSI session (firmware/rsi/rsi_session.hpp: silence, a new source port,
+    // an IPOC that went back or jumped) and restarts itself, so old RSI's greeting is taken.
+    const rsi::PollResult r = link_->poll(t_wake);
     if (r.event == rsi::LinkEvent::Idle) return;
-    if (r.event != rsi::LinkEvent::Packet) continue;  // counted by the link under its fault
+    if (r.session != rsi::SessionTrigger::None) on_new_session(r.session);
+    if (r.event != rsi::LinkEvent::Packet) continue;  // a greeting, or counted by the link under its fault
 
-    if (session_.on_packet(t_wake)) {
-      if (!session_.first_session()) {
-        app::restart_session(cell_);
-        stats_.new_session();
-      }
-      correction_mm_ = q16{};
-      if (opt_.approach_on_start && !stopping_) {
-        const bool on = app::command(params_.cell, cell_, app::Command{app::CommandKind::Enable, q16::one()});
-        const bool go = app::command(params_.cell, cell_, app::Command{app::CommandKind::Approach, q16{}});
-        std::printf("beltforced: RSI session start: enable %s, approach %s\n", on ? "ok" : "refused", go ? "ok" : "refused");
-      }
-    }
     stats_.record_packet(t_wake);
     last_packet_ns_ = t_wake;
-    if (link_->packet().has(rsi::kDelay)) session_.on_delay(link_->packet().delay);
     gap_cycles_reported_ = 0;
 
     pump_can(t_wake);  // frames that arrived with the packet
@@ -318,6 +307,27 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
   }
 }
 
+// The robot's POSCORR total restarted at 0 with RSI_ON: the limiter's copy restarts with it (the
+// first session starts from app::init's zero), and so do the packet-interval statistics.
+void Daemon::on_new_session(rsi::SessionTrigger why) {
+  if (why != rsi::SessionTrigger::First) {
+    app::restart_session(cell_);
+    stats_.new_session();
+  }
+  correction_mm_ = q16{};
+  if (opt_.approach_on_start && !stopping_) {
+    const bool on = app::command(params_.cell, cell_, app::Command{app::CommandKind::Enable, q16::one()});
+    const bool go = app::command(params_.cell, cell_, app::Command{app::CommandKind::Approach, q16{}});
+    std::printf("beltforced: RSI session start: enable %s, approach %s\n", on ? "ok" : "refused", go ? "ok" : "refused");
+  }
+}
+
+rsi::SessionConfig Daemon::session_config() const {
+  rsi::SessionConfig s;
+  s.cycle_us = params_.cell.cycle_us;
+  return s;
+}
+
 void Daemon::print_status() const {
   const rsi::LinkCounters& lc = link_->counters();
   const auto& as = ati_->stats();
@@ -328,8 +338,12 @@ void Daemon::print_status() const {
               lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors, lc.missing_ipoc,
               lc.out_of_range, lc.greetings);
   // The robot's own count of cycles it had no in-time reply for (<Delay D>, restarts with RSI_ON).
-  std::printf("robot: sessions=%u delay_this_session=%u delay_total=%u\n", session_.sessions(),
-              session_.delay_this_session(), session_.delay_total());
+  // Sessions by what opened them (rsi_session.hpp); the first one is in sessions only.
+  const rsi::SessionState& ss = link_->session();
+  std::printf("robot: sessions=%u delay_this_session=%u delay_total=%u new_by_silence=%u new_by_port=%u "
+              "new_by_ipoc_back=%u new_by_ipoc_jump=%u ipoc_reordered=%u\n",
+              ss.n.sessions, ss.delay, rsi::delay_total(ss), ss.n.silence, ss.n.source_port, ss.n.ipoc_back,
+              ss.n.ipoc_jump, ss.n.ipoc_reordered);
   std::printf("ati: state=%u requests=%u samples=%u untrusted=%u dropped=%u startups=%u\n",
               static_cast<unsigned>(ati_->state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
   std::printf("can: state=%u tec=%u rec=%u error_frames=%u bus_off=%u rx_overflows=%u\n", static_cast<unsigned>(cs.state),

@@ -18,7 +18,6 @@
 
 #include "boards/linux-rt/loop_stats.hpp"
 #include "boards/linux-rt/options.hpp"
-#include "boards/linux-rt/rsi_session.hpp"
 #include "firmware/app/cell_loop.hpp"
 #include "firmware/params/param_node.hpp"
 #include "firmware/params/param_set.hpp"
@@ -64,6 +63,8 @@ class Daemon {
   void on_signals();
   void on_timer(std::uint64_t now);
   void on_rsi(std::uint64_t t_wake);
+  void on_new_session(rsi::SessionTrigger why);
+  rsi::SessionConfig session_config() const;
   void print_status() const;
 
   Options opt_;
@@ -86,7 +87,6 @@ class Daemon {
   q16 correction_mm_{};  // along the force axis, this session
   std::optional<rsi::RsiLink<hal::UdpLink>> link_;
   LoopStats stats_;
-  RsiSession session_;
 
   sensing::ati::AtiSample sample_{};
   bool have_sample_ = false;

@@ -39,7 +39,7 @@ struct CellCounters {
   std::uint32_t reply_failures = 0;   // reply() did not go out
   std::uint32_t samples = 0;          // trusted sensor samples taken
   std::uint32_t untrusted = 0;        // samples the driver marked untrusted (not used)
-  std::uint32_t sessions = 0;         // RSI sessions seen (a gap longer than kNewSessionCycles)
+  std::uint32_t sessions = 0;         // RSI sessions seen (rsi_session.hpp; the first one included)
   std::uint16_t loop_us = 0, loop_max_us = 0;
 };
 
@@ -47,8 +47,8 @@ template <hal::CanPort Can, hal::DatagramPort Link, hal::Clock Clk>
 class Cell {
  public:
   // A gap this long means the robot's RSI stopped (its Timeout is 100 late cycles by default): the
-  // next packet starts a new session, whose POSCORR total starts at zero.
-  static constexpr std::uint32_t kNewSessionCycles = 100;
+  // next packet starts a new session, whose POSCORR total starts at zero (rsi::SessionConfig).
+  static constexpr std::uint32_t kNewSessionCycles = rsi::SessionConfig{}.gap_cycles;
 
   // `cfg` must validate (configure() is the checked path); an invalid one is replaced by the
   // defaults and InvalidParameter is counted.
@@ -56,7 +56,7 @@ class Cell {
       : clock_(clock),
         cfg_(validate(cfg) == Fault::None ? cfg : default_cell_config()),
         driver_(can, cfg_.ati, loop_.faults),
-        link_(link, cfg_.rsi, &loop_.faults) {
+        link_(link, link_config(cfg_), &loop_.faults) {
     init(cfg_, loop_);
     if (validate(cfg) != Fault::None) loop_.faults.raise(Fault::InvalidParameter);
     model_ = prepare(cfg_);
@@ -91,23 +91,18 @@ class Cell {
 
   // Handles at most one datagram. True when a robot packet was stepped and answered.
   bool on_datagram() {
-    // After a session gap the robot may open the new session with old RSI's empty greeting: the
-    // link must take it as one, not as fault 203 (same gap as the session restart below, without
-    // the division: this runs every main-loop pass).
-    if (have_packet_ &&
-        clock_.now_ns() - last_packet_ns_ >= std::uint64_t{kNewSessionCycles + 1u} * cfg_.cycle_us * 1000u)
-      link_.restart();
-    const rsi::PollResult r = link_.poll();
+    // The link tells a new RSI session (rsi_session.hpp: silence, a new source port, an IPOC that
+    // went back or jumped) and has restarted itself, so old RSI's greeting is taken; the robot's
+    // POSCORR total restarted at 0 with RSI_ON, so the limiter's copy restarts with it.
+    const rsi::PollResult r = link_.poll(clock_.now_ns());
+    if (r.session != rsi::SessionTrigger::None) {
+      if (r.session != rsi::SessionTrigger::First) restart_session(loop_);
+      ++n_.sessions;
+    }
     if (r.event != rsi::LinkEvent::Packet) return false;
     const std::uint64_t now = clock_.now_ns();
     const rsi::RobPacket& pkt = link_.packet();
 
-    if (have_packet_ && (now - last_packet_ns_) / (std::uint64_t{cfg_.cycle_us} * 1000u) > kNewSessionCycles) {
-      restart_session(loop_);
-      ++n_.sessions;
-    } else if (!have_packet_) {
-      ++n_.sessions;
-    }
     if (pkt.has(rsi::kRIst)) {
       pose_ = pkt.rist;
       have_pose_ = true;
@@ -174,6 +169,7 @@ class Cell {
     cfg_.rsi = rsi;
     model_ = prepare(cfg_);
     gravity_ = sensing::prepare(cfg_.gravity);
+    link_.set_session_config(link_config(cfg_).session);
     if (loop_.sm.state == CellState::Idle || loop_.sm.state == CellState::Fault) loop_.f_ref_target_n = cfg_.f_ref_n;
     return Fault::None;
   }
@@ -215,6 +211,13 @@ class Cell {
   const sensing::ati::AtiSample& newest_sample() const { return sample_; }
 
  private:
+  // The session rules count in the cell's cycle.
+  static rsi::LinkConfig link_config(const CellConfig& c) {
+    rsi::LinkConfig l = c.rsi;
+    l.session.cycle_us = c.cycle_us;
+    return l;
+  }
+
   void do_tare() {
     const bool in_contact = have_sample_ && cfg_.contact_threshold_n < fx::abs(out_.f_normal_n);
     if (driver_.tare(in_contact) != sensing::TareResult::Started) loop_.faults.raise(Fault::TareRefused);

@@ -8,8 +8,14 @@
 //     nobody: the robot's address must be configured);
 //   * parses it; a bad packet is counted under its numbered fault and not answered (the robot
 //     counts the missing answer as late, which is what its Timeout is for);
+//   * a good packet or old RSI's greeting goes to the session detector (rsi_session.hpp): when it
+//     opens a new session (silence, a new source port, an IPOC that went back or jumped) the
+//     link restarts itself and says so in PollResult::session; the owner then restarts what
+//     belongs to the session (app::restart_session: the POSCORR total);
 //   * old RSI (<= 2.3) opens with a short, empty <Rob>: before the first good packet of a session
 //     that is a Greeting (no reply: there is no IPOC to echo); later it is RsiMissingIpoc.
+// poll(now_ns) with the owner's clock; poll() without one (the Silence rule is then skipped:
+// sessions are told by source port and IPOC only).
 // reply() answers the last good packet, to the address it came from, echoing its IPOC; once.
 // Faults are raised into the FaultLog given (all of them are Reaction::Count) and counted here.
 #pragma once
@@ -21,6 +27,7 @@
 #include "firmware/faults/faults.hpp"
 #include "firmware/rsi/rsi_formatter.hpp"
 #include "firmware/rsi/rsi_parser.hpp"
+#include "firmware/rsi/rsi_session.hpp"
 #include "hal/datagram.hpp"
 
 namespace bf::rsi {
@@ -29,6 +36,7 @@ struct LinkConfig {
   hal::Endpoint robot{};  // the robot controller's RSI address (port 0: any source port)
   SenType sen_type{};     // SENTYPE of the robot's config, default "ImFree"
   bool send_ak = false;   // also send <AK> (the robot's RECEIVE section has AK.A1..A6)
+  SessionConfig session{};  // when a packet opens a new RSI session (cycle_us: the owner's cycle)
 };
 
 struct LinkCounters {
@@ -53,6 +61,7 @@ struct PollResult {
   LinkEvent event = LinkEvent::Idle;
   Fault fault = Fault::None;
   ParseError error = ParseError::Ok;
+  SessionTrigger session = SessionTrigger::None;  // not None: this packet/greeting opened a session
 };
 
 template <hal::DatagramPort Port>
@@ -60,47 +69,14 @@ class RsiLink {
  public:
   RsiLink(Port& port, const LinkConfig& cfg, FaultLog* faults = nullptr) : port_(port), cfg_(cfg), faults_(faults) {}
 
-  PollResult poll() {
-    hal::Endpoint from{};
-    const std::int32_t n = port_.receive(std::span<std::uint8_t>(rx_), from);
-    if (n == 0) return {};
-    ++c_.datagrams;
-    if (n < 0) {
-      ++c_.rx_errors;
-      return {LinkEvent::RxError, Fault::None, ParseError::Ok};
-    }
-    if (!from_robot(from)) {
-      ++c_.wrong_peer;
-      return raise({LinkEvent::WrongPeer, Fault::RsiWrongPeer, ParseError::Ok});
-    }
-    const auto len = static_cast<std::size_t>(n);
-    const ParseError e = parse_rob(std::span<const std::uint8_t>(rx_.data(), len), pkt_);
-    c_.last_error = e;
-    if (e == ParseError::Ok) {
-      ++c_.accepted;
-      ++session_accepted_;
-      pending_ = true;
-      reply_to_ = from;
-      return {LinkEvent::Packet, Fault::None, e};
-    }
-    pending_ = false;
-    if (e == ParseError::EmptyRob && session_accepted_ == 0) {
-      ++c_.greetings;
-      return {LinkEvent::Greeting, Fault::None, e};
-    }
-    const Fault f = to_fault(e);
-    switch (f) {
-      case Fault::RsiOversize: ++c_.oversize; break;
-      case Fault::RsiMissingIpoc: ++c_.missing_ipoc; break;
-      case Fault::RsiOutOfRange: ++c_.out_of_range; break;
-      default: ++c_.malformed; break;
-    }
-    return raise({LinkEvent::Rejected, f, e});
-  }
+  PollResult poll(std::uint64_t now_ns) { return poll_at(true, now_ns); }
+  PollResult poll() { return poll_at(false, 0); }
 
   // The last good packet (valid after poll() returned Packet).
   const RobPacket& packet() const { return pkt_; }
   bool reply_pending() const { return pending_; }
+  // Where the last good packet came from (the robot's address and its source port).
+  const hal::Endpoint& source() const { return reply_to_; }
 
   hal::IoResult reply(const SenReply& r) {
     if (!pending_) {
@@ -122,16 +98,66 @@ class RsiLink {
     return res;
   }
 
-  // A new RSI session (RSI_ON again): old RSI's greeting is accepted once more.
+  // A new RSI session (RSI_ON again): old RSI's greeting is accepted once more. poll() calls it
+  // when the session detector sees a new session; the owner need not.
   void restart() {
     session_accepted_ = 0;
     pending_ = false;
   }
 
+  // The cycle may change with the cell's configuration; the session rules follow it.
+  void set_session_config(const SessionConfig& s) { cfg_.session = s; }
+
+  const SessionState& session() const { return session_; }
   const LinkCounters& counters() const { return c_; }
   const LinkConfig& config() const { return cfg_; }
 
  private:
+  PollResult poll_at(bool has_clock, std::uint64_t now_ns) {
+    hal::Endpoint from{};
+    const std::int32_t n = port_.receive(std::span<std::uint8_t>(rx_), from);
+    if (n == 0) return {};
+    ++c_.datagrams;
+    if (n < 0) {
+      ++c_.rx_errors;
+      return {LinkEvent::RxError, Fault::None, ParseError::Ok};
+    }
+    if (!from_robot(from)) {
+      ++c_.wrong_peer;
+      return raise({LinkEvent::WrongPeer, Fault::RsiWrongPeer, ParseError::Ok});
+    }
+    const auto len = static_cast<std::size_t>(n);
+    const ParseError e = parse_rob(std::span<const std::uint8_t>(rx_.data(), len), pkt_);
+    c_.last_error = e;
+    SessionTrigger fresh = SessionTrigger::None;
+    if (e == ParseError::Ok || e == ParseError::EmptyRob) {
+      const SessionInput in{from.port, has_clock, now_ns, e == ParseError::Ok ? &pkt_.ipoc : nullptr};
+      fresh = on_robot_packet(cfg_.session, session_, in);
+      if (fresh != SessionTrigger::None) restart();
+    }
+    if (e == ParseError::Ok) {
+      ++c_.accepted;
+      ++session_accepted_;
+      pending_ = true;
+      reply_to_ = from;
+      if (pkt_.has(kDelay)) on_robot_delay(session_, pkt_.delay);
+      return {LinkEvent::Packet, Fault::None, e, fresh};
+    }
+    pending_ = false;
+    if (e == ParseError::EmptyRob && session_accepted_ == 0) {
+      ++c_.greetings;
+      return {LinkEvent::Greeting, Fault::None, e, fresh};
+    }
+    const Fault f = to_fault(e);
+    switch (f) {
+      case Fault::RsiOversize: ++c_.oversize; break;
+      case Fault::RsiMissingIpoc: ++c_.missing_ipoc; break;
+      case Fault::RsiOutOfRange: ++c_.out_of_range; break;
+      default: ++c_.malformed; break;
+    }
+    return raise({LinkEvent::Rejected, f, e});
+  }
+
   bool from_robot(const hal::Endpoint& from) const {
     return cfg_.robot.ipv4 != 0 && from.ipv4 == cfg_.robot.ipv4 && (cfg_.robot.port == 0 || from.port == cfg_.robot.port);
   }
@@ -150,6 +176,7 @@ class RsiLink {
   RobPacket pkt_{};
   hal::Endpoint reply_to_{};
   std::uint32_t session_accepted_ = 0;
+  SessionState session_{};
   bool pending_ = false;
   LinkCounters c_{};
 };

@@ -196,3 +196,50 @@ TEST(RsiLink, AkIsAddedWhenConfigured) {
   CHECK(link.reply(SenReply{}) == hal::IoResult::Ok);
   CHECK(port.reply().find("<AK A1=\"0.0000\"") != std::string_view::npos);
 }
+
+// A robot that restarts its RSI context at once (RSI_OFF; RSI_ON: a new socket, a new source
+// port) opens a new session: its greeting is taken as one, not as fault 203.
+TEST(RsiLink, NewSourcePortOpensASessionAndItsGreetingIsTaken) {
+  FakePort port;
+  FaultLog log;
+  RsiLink link(port, robot_config(), &log);
+  port.put(test_packets::kOldFirst, kRobot);
+  PollResult r = link.poll(1'000'000);
+  CHECK(r.event == LinkEvent::Greeting);
+  CHECK(r.session == SessionTrigger::First);
+  port.put(test_packets::kOldStyle, kRobot);
+  r = link.poll(5'000'000);
+  CHECK(r.event == LinkEvent::Packet);
+  CHECK(r.session == SessionTrigger::None);
+  CHECK(link.source() == kRobot);
+  CHECK(link.reply(SenReply{}) == hal::IoResult::Ok);
+  const hal::Endpoint again{kRobot.ipv4, 49153};
+  port.put(test_packets::kOldFirst, again);
+  r = link.poll(9'000'000);
+  CHECK(r.event == LinkEvent::Greeting);
+  CHECK(r.session == SessionTrigger::SourcePort);
+  port.put(test_packets::kOldStyle, again);
+  CHECK(link.poll(13'000'000).event == LinkEvent::Packet);
+  CHECK(link.reply(SenReply{}) == hal::IoResult::Ok);
+  CHECK(port.sent_to == again);
+  CHECK_EQUAL(2U, link.session().n.sessions);
+  CHECK_EQUAL(0U, log.count(Fault::RsiMissingIpoc));
+  // the same port without silence: the greeting is a bad packet, as before
+  port.put(test_packets::kOldFirst, again);
+  CHECK(link.poll(17'000'000).fault == Fault::RsiMissingIpoc);
+}
+
+TEST(RsiLink, SilenceOnTheOwnersClockOpensASession) {
+  FakePort port;
+  RsiLink link(port, robot_config());
+  port.put(test_packets::kMinimal, kRobot);
+  CHECK(link.poll(0).session == SessionTrigger::First);
+  port.put(test_packets::kMinimal, kRobot);  // (same IPOC: a duplicate, not a new session)
+  CHECK(link.poll(400'000'000).session == SessionTrigger::None);
+  port.put(test_packets::kMinimal, kRobot);
+  CHECK(link.poll(800'000'001).session == SessionTrigger::Silence);
+  // a malformed datagram is no packet: it opens nothing
+  port.put("<Rob><IPOC>1", kRobot);
+  CHECK(link.poll(2'000'000'000).session == SessionTrigger::None);
+  CHECK_EQUAL(2U, link.session().n.sessions);
+}
