@@ -3,16 +3,22 @@
 // daemon and the MCU cell use it. A reconnecting old-RSI robot's greeting is no fault 203 after a
 // silence and after an immediate restart from a new source port; the one case left (an immediate
 // restart from the same port) is shown as what it is. Over real UDP: tests/vcan/beltforced_vcan_test.cpp.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <memory>
 #include <span>
 #include <string>
 
 #include "firmware/app/cell.hpp"
 #include "firmware/rsi/rsi_link.hpp"
+#include "firmware/sensing/frames.hpp"
 #include "hal/virtual/virtual_can.hpp"
 #include "hal/virtual/virtual_clock.hpp"
 #include "hal/virtual/virtual_datagram.hpp"
+#include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
 #include "host-tools/lib/emulators/robot_emulator.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -200,4 +206,100 @@ TEST(RsiSessionEndToEnd, CellTakesTheGreetingOfAnImmediateRestartFromANewPort) {
   UNSIGNED_LONGS_EQUAL(3 * 29, rig.cell.link().counters().replies);
   UNSIGNED_LONGS_EQUAL(3, rig.cell.counters().sessions);
   UNSIGNED_LONGS_EQUAL(2, rig.cell.link().session().n.source_port);
+}
+
+namespace {
+
+// The cell pressing on a spring belt (as tests/host/cell_integration_test.cpp, compact): the
+// emulated ATI sensor sees the contact force of whichever robot is running now.
+struct ForceRig {
+  bf::hal::VirtualClock clock;
+  bf::hal::VirtualCanBus bus;
+  bf::hal::VirtualDatagramNet net;
+  bf::hal::VirtualCanPort* cell_can = bus.attach();
+  bf::hal::VirtualCanPort* sensor_can = bus.attach();
+  bf::hal::VirtualDatagramPort* cell_udp = net.bind(kCell);
+  bf::hal::VirtualDatagramPort* robot_udp = nullptr;
+  std::unique_ptr<bf::emu::RobotEmulator> robot;
+  std::unique_ptr<bf::emulators::AtiSensorEmulator> sensor;
+  std::unique_ptr<TheCell> cell;
+  std::uint16_t port = 49152;
+
+  ForceRig() {
+    robot_udp = net.bind(bf::hal::Endpoint{kRobotIp, port});
+    robot = std::make_unique<bf::emu::RobotEmulator>(bf::emu::RobotEmulatorConfig{});
+    bf::app::CellConfig cfg = bf::app::default_cell_config();
+    cfg.rsi.robot = bf::hal::Endpoint{kRobotIp, 0};
+    cfg.contact_stiffness_n_per_mm = bf::fx::q16::from_double(15.0);
+    sensor = std::make_unique<bf::emulators::AtiSensorEmulator>(bf::emulators::AtiEmulatorConfig{}, [this](double) {
+      const auto& p = robot->actual();
+      const double f = 15.0 * std::max(0.0, 799.0 - p[2]);  // belt surface 1 mm below the start
+      const bf::Rot3 r = bf::sensing::rot_from_kuka_abc(bf::fx::q16::from_double(p[3]), bf::fx::q16::from_double(p[4]),
+                                                        bf::fx::q16::from_double(p[5]));
+      bf::emulators::WrenchSi w{};
+      for (std::size_t i = 0; i < 3; ++i) w[i] = r.m[2][i].to_double() * f;
+      return w;
+    });
+    cell = std::make_unique<TheCell>(*cell_can, *cell_udp, clock, cfg);
+    cell->start();
+  }
+  void cycle() {
+    if (robot->running()) send(robot_udp, robot->next_packet());
+    for (int i = 0; i < 40; ++i) {
+      clock.advance_ns(100'000);
+      sensor->pump(*sensor_can, clock.now_ns());
+      cell->poll();
+      cell->on_datagram();
+    }
+    std::array<std::uint8_t, 2048> buf{};
+    bf::hal::Endpoint from{};
+    for (std::int32_t n; (n = robot_udp->receive(std::span<std::uint8_t>(buf), from)) > 0;)
+      robot->on_reply(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
+    if (robot->running()) robot->end_cycle();
+  }
+  void run_cycles(int n) {
+    for (int i = 0; i < n; ++i) cycle();
+  }
+  // RSI_OFF; RSI_ON at once: a new RSI context (POSCORR total 0) at the pose reached, a new socket.
+  void restart_rsi() {
+    bf::emu::RobotEmulatorConfig rc;
+    rc.start_pose = robot->actual();
+    rc.ipoc_start = robot->ipoc() + 4;  // the controller's ms clock runs on
+    robot = std::make_unique<bf::emu::RobotEmulator>(rc);
+    robot_udp = net.bind(bf::hal::Endpoint{kRobotIp, ++port});
+  }
+  bf::app::CellState state() const { return cell->loop_state().sm.state; }
+};
+
+}  // namespace
+
+// Why the firmware's POSCORR total restarts with the session: RSI_ON restarts the robot's total
+// at 0, and the cell's limiter must count the same thing or its +-5 mm envelope is off by what
+// the last session used. A robot pressing in FORCE restarts RSI at once from a new port; after
+// it the cell's total follows the new robot's total, not old + new.
+TEST(RsiSessionEndToEnd, PoscorrTotalRestartsWithTheRobotsOnARestartFromANewPort) {
+  ForceRig r;
+  r.run_cycles(75);
+  CHECK(r.cell->command({bf::app::CommandKind::Tare, {}}));
+  r.run_cycles(100);
+  CHECK(r.cell->command({bf::app::CommandKind::Enable, bf::fx::q16::one()}));
+  CHECK(r.cell->command({bf::app::CommandKind::Approach, {}}));
+  for (int n = 0; n < 1000 && r.state() != bf::app::CellState::Force; ++n) r.cycle();
+  CHECK(r.state() == bf::app::CellState::Force);
+  r.run_cycles(200);
+  const double before = r.robot->total_correction()[2];
+  CHECK(before < -0.5);  // pressed into the belt
+  DOUBLES_EQUAL(before, r.cell->loop_state().limiter.total.z.to_double(), 1e-3);
+
+  r.restart_rsi();
+  r.run_cycles(200);
+  const double after = r.robot->total_correction()[2];
+  std::printf("\n[rsi_session] POSCORR Z total: session 1 %.4f mm; session 2 robot %.4f mm, cell limiter %.4f mm\n",
+              before, after, r.cell->loop_state().limiter.total.z.to_double());
+  CHECK(r.robot->running());
+  CHECK(r.state() == bf::app::CellState::Force);
+  UNSIGNED_LONGS_EQUAL(2, r.cell->counters().sessions);
+  UNSIGNED_LONGS_EQUAL(1, r.cell->link().session().n.source_port);
+  DOUBLES_EQUAL(after, r.cell->loop_state().limiter.total.z.to_double(), 1e-3);
+  CHECK(r.cell->faults().latched() == bf::Fault::None);
 }
