@@ -2,8 +2,9 @@
 //
 // parse_q16: [+-]digits[.digits] (at least one digit; ".5" and "6." accepted) -> q16 rounded to
 //   nearest, ties away from zero, by integer arithmetic only: with the fraction padded to 17
-//   digits F17, frac * 2^17 = F17 / 5^17 exactly, so floor(frac * 2^17) is one uint64 division
-//   and the rounded Q16 fraction is (that + 1) >> 1. Digits past the 17th cannot change that
+//   digits F17, frac * 2^17 = F17 / 5^17 exactly, and the rounded Q16 fraction is
+//   (floor(frac * 2^17) + 1) >> 1; with n <= 6 fraction digits that floor is one 32-bit division
+//   (F * 2^(17-n) / 5^n), beyond it one uint64 division. Digits past the 17th cannot change that
 //   floor (they add less than one unit of F17), so they are read and ignored. Exponents ("1e3"),
 //   "inf"/"nan", hex, whitespace and empty strings are refused; values outside q16 are OutOfRange.
 // format_q16_4dp: q16 -> "[-]int.dddd", rounded to nearest (ties away), never "-0.0000", no
@@ -27,6 +28,74 @@ inline constexpr std::size_t kMaxNumberChars = 32;
 inline constexpr std::size_t kMaxFormattedQ16 = 11;
 
 NumberError parse_q16(std::string_view s, fx::q16& out);
+
+// parse_q16 in two steps, so the RSI parser can convert a value while it looks for its closing
+// quote (one pass over the text): scan_decimal reads the longest [+-]digits[.digits] prefix of
+// [p, end) and returns where it stopped; finish_decimal converts what it read (when the text ended
+// there) exactly as parse_q16 would, length check aside. Inline: on the Cortex-M7 a call and the
+// scan's fields through memory cost more than the conversion (docs/mcu.md).
+inline constexpr std::uint32_t kDecimalFracDigits = 17;
+struct DecimalScan {
+  bool neg = false;
+  std::uint32_t ip = 0;      // integer part, stops growing once above 32768 (out of range anyway)
+  std::uint32_t fa = 0;      // fraction digits 1..9
+  std::uint32_t fb = 0;      // fraction digits 10..17; later ones cannot change the result
+  std::uint32_t nf = 0;      // fraction digits kept (<= 17)
+  std::uint32_t digits = 0;  // all digits read, integer and fraction
+};
+constexpr const char* scan_decimal(const char* p, const char* end, DecimalScan& d) {
+  // '0'..'9' -> 0..9, anything else above 9: one compare per character. Locals, not d's fields, in
+  // the loops: the compiler keeps them in registers.
+  const auto digit = [](char c) { return static_cast<std::uint32_t>(static_cast<unsigned char>(c)) - '0'; };
+  bool neg = false;
+  if (p != end && (*p == '+' || *p == '-')) {
+    neg = *p == '-';
+    ++p;
+  }
+  const char* const int_from = p;
+  std::uint32_t ip = 0;
+  for (std::uint32_t v = 0; p != end && (v = digit(*p)) <= 9; ++p)
+    if (ip <= 32768U) ip = ip * 10U + v;
+  auto digits = static_cast<std::uint32_t>(p - int_from);
+  std::uint32_t fa = 0, fb = 0, nf = 0;
+  if (p != end && *p == '.') {
+    const char* const frac_from = ++p;
+    // Digits 1..9 into fa (the common case ends here), 10..17 into fb, the rest only counted.
+    const char* const end9 = end - p > 9 ? p + 9 : end;
+    for (std::uint32_t v = 0; p != end9 && (v = digit(*p)) <= 9; ++p) fa = fa * 10U + v;
+    nf = static_cast<std::uint32_t>(p - frac_from);
+    if (nf == 9) {
+      for (std::uint32_t v = 0; p != end && (v = digit(*p)) <= 9; ++p) {
+        if (nf < kDecimalFracDigits) {
+          fb = fb * 10U + v;
+          ++nf;
+        }
+      }
+    }
+    digits += static_cast<std::uint32_t>(p - frac_from);
+  }
+  d = DecimalScan{neg, ip, fa, fb, nf, digits};
+  return p;
+}
+// floor(frac * 2^17) for 7..17 fraction digits: one uint64 division (rsi_number.cpp).
+std::uint32_t floor17_long(std::uint32_t fa, std::uint32_t fb, std::uint32_t nf);
+// With n fraction digits F (n <= 17 kept), frac * 2^17 = F * 10^(17-n) / 5^17 = F * 2^(17-n) / 5^n
+// exactly, so for n <= 6 the floor is one 32-bit UDIV (F * 2^(17-n) < 5^6 * 2^17 < 2^32); RSI writes
+// 4 or 5. Longer fractions take the 64-bit form. Both are the same rational, so the same floor: the
+// result does not depend on the path (rsi_number_test.cpp compares both with q16::ratio).
+inline constexpr std::uint32_t kFivePow[7] = {1, 5, 25, 125, 625, 3125, 15625};
+constexpr NumberError finish_decimal(const DecimalScan& d, fx::q16& out) {
+  if (d.digits == 0) return NumberError::NotANumber;
+  if (d.ip > 32767U + (d.neg ? 1U : 0U)) return NumberError::OutOfRange;
+  const std::uint32_t floor17 =  // floor(frac * 2^17) <= 2^17 - 1
+      d.nf <= 6 ? (d.fa << (kDecimalFracDigits - d.nf)) / kFivePow[d.nf] : floor17_long(d.fa, d.fb, d.nf);
+  const std::uint32_t frac_raw = (floor17 + 1U) >> 1;  // round(frac * 2^16), ties up in magnitude
+  const std::uint32_t mag = (d.ip << 16) + frac_raw;   // <= 2^31 + 2^16: no wrap
+  // q16 holds [-2^31, 2^31 - 1] raw: the negative side has one more value.
+  if (mag > (d.neg ? 0x80000000U : 0x7FFFFFFFU)) return NumberError::OutOfRange;
+  out = fx::q16::from_raw(static_cast<std::int32_t>(d.neg ? 0U - mag : mag));
+  return NumberError::Ok;
+}
 
 // Unsigned decimal integer (digits only, no sign), at most `max`.
 NumberError parse_uint(std::string_view s, std::uint32_t max, std::uint32_t& out);

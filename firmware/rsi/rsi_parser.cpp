@@ -1,6 +1,9 @@
 #include "firmware/rsi/rsi_parser.hpp"
 
 #include <array>
+#include <bit>
+#include <cstring>
+#include <type_traits>
 
 #include "firmware/rsi/rsi_number.hpp"
 
@@ -47,6 +50,11 @@ struct Name {
   std::uint32_t key = 0;
 };
 constexpr std::uint32_t pack4(const char* s, std::uint32_t n) {
+  if (!std::is_constant_evaluated() && std::endian::native == std::endian::little && n >= 4) {
+    std::uint32_t k = 0;
+    std::memcpy(&k, s, 4);  // one (unaligned) load on the Cortex-M7
+    return k;
+  }
   std::uint32_t k = 0;
   for (std::uint32_t i = 0; i < n && i < 4; ++i) k |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[i])) << (8 * i);
   return k;
@@ -61,16 +69,28 @@ constexpr bool operator==(const Name& a, const Name& b) {
   return true;
 }
 
+// Filled by parse_start_tag field by field (no default initialisers: a tag's 17 slots would be
+// cleared on every tag for nothing).
 struct Attr {
   Name name;
-  const char* value = nullptr;
-  std::uint32_t value_len = 0;
+  const char* value;
+  std::uint32_t value_len;
+  // The value as a number, converted while its closing quote was looked for (parse_start_tag)
+  // when the whole value is [+-]digits[.digits] of at most kMaxNumberChars; else parse_q16 later.
+  bool has_number;
+  NumberError number_error;
+  fx::q16 number;
   std::string_view value_view() const { return {value, value_len}; }
+  NumberError to_q16(fx::q16& out) const {
+    if (!has_number) return parse_q16(value_view(), out);
+    if (number_error == NumberError::Ok) out = number;
+    return number_error;
+  }
 };
 
 struct StartTag {
   Name name;
-  std::array<Attr, kMaxAttributes> attrs{};
+  std::array<Attr, kMaxAttributes + 1> attrs;  // the last slot takes the attribute that is one too many
   std::size_t count = 0;
   bool self_closing = false;
 };
@@ -80,9 +100,11 @@ struct Cursor {
   const char* e;
   constexpr bool at_end() const { return p == e; }
   constexpr bool skip_ws() {  // returns whether any whitespace was skipped
-    const char* const from = p;
-    while (p != e && is(*p, kWs)) ++p;
-    return p != from;
+    const char* q = p;
+    while (q != e && is(*q, kWs)) ++q;
+    const bool skipped = q != p;
+    p = q;
+    return skipped;
   }
   template <std::size_t N>
   constexpr bool starts_with(const char (&t)[N]) const {
@@ -103,22 +125,25 @@ struct Cursor {
     return true;
   }
   constexpr ParseError name(Name& out) {
-    if (p == e) return ParseError::Truncated;
-    if (!is(*p, kNameStart)) return ParseError::BadSyntax;
-    const char* const from = p;
-    while (p != e && is(*p, kNameChar)) ++p;
+    const char* q = p;
+    if (q == e) return ParseError::Truncated;
+    if (!is(*q, kNameStart)) return ParseError::BadSyntax;
+    const char* const from = q;
+    while (q != e && is(*q, kNameChar)) ++q;
+    p = q;
     out.s = from;
-    out.n = static_cast<std::uint32_t>(p - from);
+    out.n = static_cast<std::uint32_t>(q - from);
     out.key = pack4(from, out.n);
     return ParseError::Ok;
   }
 };
 
-// After '<': name, attributes, '>' or '/>'.
-ParseError parse_start_tag(Cursor& c, StartTag& t) {
-  t.count = 0;
+// After '<': name, attributes, '>' or '/>'. Works on the caller's copy of the cursor and keeps
+// the attribute count in a local (parse_start_tag): in registers, not stored back per character.
+[[gnu::always_inline]] inline ParseError start_tag_body(Cursor& c, StartTag& t, std::size_t& count) {
   t.self_closing = false;
   if (ParseError e = c.name(t.name); e != ParseError::Ok) return e;
+  std::uint32_t seen = 0;
   for (;;) {
     const bool ws = c.skip_ws();
     if (c.at_end()) return ParseError::Truncated;
@@ -135,7 +160,7 @@ ParseError parse_start_tag(Cursor& c, StartTag& t) {
       return ParseError::Ok;
     }
     if (!ws) return ParseError::BadSyntax;  // XML needs whitespace before each attribute
-    Attr a;
+    Attr& a = t.attrs[count];  // count <= kMaxAttributes: the spare slot exists
     if (ParseError e = c.name(a.name); e != ParseError::Ok) return e;
     c.skip_ws();
     if (c.at_end()) return ParseError::Truncated;
@@ -146,19 +171,45 @@ ParseError parse_start_tag(Cursor& c, StartTag& t) {
     const char q = *c.p;
     if (q != '"' && q != '\'') return ParseError::BadSyntax;
     ++c.p;
-    const std::uint8_t stop = q == '"' ? kStopDq : kStopSq;
     const char* const from = c.p;
-    while (c.p != c.e && !is(*c.p, stop)) ++c.p;
+    // Numeric values (nearly all of them) are converted on the way to the closing quote; the scan
+    // stops at the first character that is not part of [+-]digits[.digits], and those characters
+    // are none of the ones that end or spoil a value, so the value scan goes on from there.
+    DecimalScan d;
+    const char* p = scan_decimal(from, c.e, d);
+    a.has_number = p != c.e && *p == q && static_cast<std::size_t>(p - from) <= kMaxNumberChars;
+    if (a.has_number) {
+      a.number_error = finish_decimal(d, a.number);
+    } else {
+      const std::uint8_t stop = q == '"' ? kStopDq : kStopSq;
+      while (p != c.e && !is(*p, stop)) ++p;
+    }
+    c.p = p;
     if (c.at_end()) return ParseError::Truncated;
     if (*c.p != q) return ParseError::BadSyntax;  // '<' or '&': no entities in RSI values
     a.value = from;
     a.value_len = static_cast<std::uint32_t>(c.p - from);
     ++c.p;
-    for (std::size_t k = 0; k < t.count; ++k)
-      if (t.attrs[k].name == a.name) return ParseError::DuplicateAttribute;
-    if (t.count == kMaxAttributes) return ParseError::TooManyAttributes;
-    t.attrs[t.count++] = a;
+    // Duplicates: a name's bit in a 32-bit set of the tag's names rules most of them out with one
+    // test; only a name whose bit is already set is compared with the others.
+    const std::uint32_t bit = 1U << ((a.name.key * 0x9E3779B1U + a.name.n) >> 27);
+    if ((seen & bit) != 0) {
+      for (std::size_t k = 0; k < count; ++k)
+        if (t.attrs[k].name == a.name) return ParseError::DuplicateAttribute;
+    }
+    seen |= bit;
+    if (count == kMaxAttributes) return ParseError::TooManyAttributes;
+    ++count;
   }
+}
+
+ParseError parse_start_tag(Cursor& c, StartTag& t) {
+  Cursor local = c;
+  std::size_t count = 0;
+  const ParseError e = start_tag_body(local, t, count);
+  t.count = count;
+  c = local;
+  return e;
 }
 
 ParseError from_number(NumberError e) {
@@ -171,32 +222,40 @@ ParseError from_number(NumberError e) {
   }
 }
 
+// The six value names of a known element: X Y Z A B C (pose) or <prefix>1..<prefix>6 (axes).
+struct SixNames {
+  char prefix;  // 0 for the pose
+  // 0..5, or 6 for a name not in the set.
+  constexpr std::size_t index(const Name& n) const {
+    if (prefix == 0) {
+      if (n.n != 1) return 6;
+      constexpr std::array<std::uint32_t, 6> kPose{'X', 'Y', 'Z', 'A', 'B', 'C'};
+      std::size_t i = 0;
+      while (i < 6 && kPose[i] != n.key) ++i;
+      return i;
+    }
+    if (n.n != 2 || (n.key & 0xFFU) != static_cast<std::uint32_t>(static_cast<unsigned char>(prefix))) return 6;
+    const std::uint32_t d = (n.key >> 8) - '1';
+    return d < 6 ? d : 6;
+  }
+};
+constexpr SixNames kPoseNames{0}, kAxisNames{'A'}, kExtNames{'E'};
+
 // Reads the six named values of a known element into v[0..5], each within +-limit[i]. Errors are
 // reported in name order (the first missing or bad value by name, not by position in the tag).
-ParseError read_six(const StartTag& t, const std::array<Name, 6>& names, const std::array<fx::q16, 6>& limit,
-                    std::array<fx::q16, 6>& v) {
-  std::array<const Attr*, 6> found{};  // attribute names are unique (parse_start_tag)
-  for (std::size_t k = 0; k < t.count; ++k) {
-    for (std::size_t i = 0; i < 6; ++i) {
-      if (t.attrs[k].name == names[i]) {
-        found[i] = &t.attrs[k];
-        break;
-      }
-    }
-  }
+ParseError read_six(const StartTag& t, SixNames names, const std::array<fx::q16, 6>& limit, std::array<fx::q16, 6>& v) {
+  std::array<const Attr*, 7> found{};  // [6] collects the names outside the set; names are unique
+  for (std::size_t k = 0; k < t.count; ++k) found[names.index(t.attrs[k].name)] = &t.attrs[k];
   for (std::size_t i = 0; i < 6; ++i) {
     if (found[i] == nullptr) return ParseError::MissingAttribute;
     fx::q16 x;
-    if (ParseError e = from_number(parse_q16(found[i]->value_view(), x)); e != ParseError::Ok) return e;
+    if (ParseError e = from_number(found[i]->to_q16(x)); e != ParseError::Ok) return e;
     if (fx::abs(x) > limit[i] || x == fx::q16::min()) return ParseError::OutOfRange;
     v[i] = x;
   }
   return ParseError::Ok;
 }
 
-constexpr std::array<Name, 6> kPoseNames{lit("X"), lit("Y"), lit("Z"), lit("A"), lit("B"), lit("C")};
-constexpr std::array<Name, 6> kAxisNames{lit("A1"), lit("A2"), lit("A3"), lit("A4"), lit("A5"), lit("A6")};
-constexpr std::array<Name, 6> kExtNames{lit("E1"), lit("E2"), lit("E3"), lit("E4"), lit("E5"), lit("E6")};
 constexpr Name kRIstName = lit("RIst"), kRSolName = lit("RSol"), kAIPosName = lit("AIPos"),
                kASPosName = lit("ASPos"), kEIPosName = lit("EIPos"), kDelayName = lit("Delay"),
                kIpocName = lit("IPOC"), kRobName = lit("Rob"), kDName = lit("D");
