@@ -39,7 +39,7 @@ SessionTrigger decide(const SessionConfig& cfg, const SessionState& s, const Ses
   if (!s.active) return SessionTrigger::First;
   if (in.has_clock && silent_too_long(cfg, s, in.now_ns)) return SessionTrigger::Silence;
   if (in.source_port != s.port) return SessionTrigger::SourcePort;
-  if (!cfg.use_ipoc || !have_ipoc || !s.have_ipoc) return SessionTrigger::None;
+  if (!cfg.use_ipoc || s.ipoc_untrusted || !have_ipoc || !s.have_ipoc) return SessionTrigger::None;
   const std::uint64_t unit = ipoc_per_cycle(cfg);
   if (ipoc < s.last_ipoc) {
     if (s.last_ipoc - ipoc > std::uint64_t{cfg.reorder_cycles} * unit) return SessionTrigger::IpocBack;
@@ -56,7 +56,12 @@ SessionTrigger on_robot_packet(const SessionConfig& cfg, SessionState& s, const 
   std::uint64_t ipoc = 0;
   const bool have_ipoc = in.ipoc != nullptr && ipoc_value(*in.ipoc, ipoc);
   if (in.ipoc != nullptr && !have_ipoc) ++s.n.ipoc_opaque;
-  const SessionTrigger t = decide(cfg, s, in, have_ipoc, ipoc, s.n);
+  SessionTrigger t = decide(cfg, s, in, have_ipoc, ipoc, s.n);
+  if (t == SessionTrigger::IpocJump && s.last_was_jump) {  // see the header: the units are wrong
+    s.ipoc_untrusted = true;
+    t = SessionTrigger::None;
+  }
+  if (have_ipoc) s.last_was_jump = t == SessionTrigger::IpocJump;
   if (t != SessionTrigger::None) {
     if (s.active) s.delay_done += s.delay;
     s.delay = 0;

@@ -17,6 +17,9 @@
 // a millisecond clock of the controller. So: ipoc_per_cycle = cycle_us / 1000 units. An IPOC
 // that is not a plain decimal (<= 19 digits) is not compared (the IPOC rules skip that packet);
 // use_ipoc = false turns both IPOC rules off for a controller whose IPOC counts otherwise.
+// Safety net for an IPOC finer than ms (every packet would be a "jump", every packet a new
+// session, the POSCORR total zeroed each cycle): two IpocJumps on consecutive packets mean the
+// units are wrong; the second opens nothing and the IPOC rules stay off (ipoc_untrusted).
 //
 // Why a new session matters: the robot's POSCORR total restarts at 0 with RSI_ON, so the
 // firmware's copy (rsi::LimiterState) must restart with it (app::restart_session), and old RSI's
@@ -60,6 +63,8 @@ struct SessionState {
   std::uint64_t last_ipoc = 0;    // the highest IPOC seen this session
   std::uint32_t delay = 0;        // the robot's <Delay D> this session (cumulative within it)
   std::uint32_t delay_done = 0;   // summed over the finished sessions
+  bool last_was_jump = false;     // the previous packet opened its session by IpocJump
+  bool ipoc_untrusted = false;    // two jumps in a row: the IPOC rules are off from then on
   SessionCounters n{};
 };
 

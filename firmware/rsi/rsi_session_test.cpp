@@ -167,6 +167,38 @@ TEST(RsiSession, IpocJumpBeyondTheLimitOpensANewSession) {
   UNSIGNED_LONGS_EQUAL(2, r.s.n.sessions);
 }
 
+// An IPOC in finer units than ms (here us: 4000 per cycle) would make every packet a jump: the
+// second jump in a row opens nothing and turns the IPOC rules off; the other rules stay.
+TEST(RsiSession, IpocJumpsOnConsecutivePacketsTurnTheIpocRulesOff) {
+  Robot r;
+  r.packet_at(r.t_ns, r.ipoc);
+  r.t_ns += 4 * kMs;
+  r.ipoc += 4000;
+  CHECK(r.packet_at(r.t_ns, r.ipoc) == SessionTrigger::IpocJump);  // one false session (at its start)
+  for (int k = 0; k < 100; ++k) {
+    r.t_ns += 4 * kMs;
+    r.ipoc += 4000;
+    CHECK(r.packet_at(r.t_ns, r.ipoc) == SessionTrigger::None);
+  }
+  CHECK(r.s.ipoc_untrusted);
+  CHECK(r.packet_at(r.t_ns + 4 * kMs, 1) == SessionTrigger::None);  // IpocBack is off too
+  r.port = 50000;
+  CHECK(r.packet_at(r.t_ns + 8 * kMs, 2) == SessionTrigger::SourcePort);
+  UNSIGNED_LONGS_EQUAL(3, r.s.n.sessions);
+}
+
+// Two restarts in a row, each a genuine jump, but with a normal packet between: both are taken.
+TEST(RsiSession, JumpsSeparatedByNormalPacketsAreEachANewSession) {
+  Robot r;
+  r.packet_at(r.t_ns, r.ipoc);
+  r.ipoc += 1000;
+  CHECK(r.next() == SessionTrigger::IpocJump);
+  CHECK(r.next() == SessionTrigger::None);
+  r.ipoc += 1000;
+  CHECK(r.next() == SessionTrigger::IpocJump);
+  CHECK_FALSE(r.s.ipoc_untrusted);
+}
+
 TEST(RsiSession, IpocRulesCanBeTurnedOffAndSkipOpaqueTokens) {
   Robot r;
   r.cfg.use_ipoc = false;
