@@ -341,9 +341,9 @@ void Daemon::print_status() const {
   // Sessions by what opened them (rsi_session.hpp); the first one is in sessions only.
   const rsi::SessionState& ss = link_->session();
   std::printf("robot: sessions=%u delay_this_session=%u delay_total=%u new_by_silence=%u new_by_port=%u "
-              "new_by_ipoc_back=%u new_by_ipoc_jump=%u ipoc_reordered=%u\n",
+              "new_by_ipoc_back=%u new_by_ipoc_jump=%u ipoc_reordered=%u ipoc_untrusted=%u\n",
               ss.n.sessions, ss.delay, rsi::delay_total(ss), ss.n.silence, ss.n.source_port, ss.n.ipoc_back,
-              ss.n.ipoc_jump, ss.n.ipoc_reordered);
+              ss.n.ipoc_jump, ss.n.ipoc_reordered, ss.ipoc_untrusted ? 1u : 0u);
   std::printf("ati: state=%u requests=%u samples=%u untrusted=%u dropped=%u startups=%u\n",
               static_cast<unsigned>(ati_->state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
   std::printf("can: state=%u tec=%u rec=%u error_frames=%u bus_off=%u rx_overflows=%u\n", static_cast<unsigned>(cs.state),
