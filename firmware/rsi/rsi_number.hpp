@@ -11,10 +11,13 @@
 //   exponent; at most 11 characters ("-32768.0000").
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string_view>
+#include <type_traits>
 
 #include "firmware/fixed/fixed.hpp"
 
@@ -37,31 +40,49 @@ NumberError parse_q16(std::string_view s, fx::q16& out);
 inline constexpr std::uint32_t kDecimalFracDigits = 17;
 struct DecimalScan {
   bool neg = false;
-  std::uint32_t ip = 0;      // integer part, stops growing once above 32768 (out of range anyway)
+  std::uint32_t ip = 0;      // integer part, exact up to 32768, above it only known to be above
   std::uint32_t fa = 0;      // fraction digits 1..9
   std::uint32_t fb = 0;      // fraction digits 10..17; later ones cannot change the result
   std::uint32_t nf = 0;      // fraction digits kept (<= 17)
   std::uint32_t digits = 0;  // all digits read, integer and fraction
 };
-constexpr const char* scan_decimal(const char* p, const char* end, DecimalScan& d) {
+[[gnu::always_inline]] constexpr const char* scan_decimal(const char* p, const char* end, DecimalScan& d) {
   // '0'..'9' -> 0..9, anything else above 9: one compare per character. Locals, not d's fields, in
   // the loops: the compiler keeps them in registers.
   const auto digit = [](char c) { return static_cast<std::uint32_t>(static_cast<unsigned char>(c)) - '0'; };
   bool neg = false;
-  if (p != end && (*p == '+' || *p == '-')) {
+  if (p != end && static_cast<unsigned char>(*p) < '0') {  // '+' and '-' sort below the digits
     neg = *p == '-';
-    ++p;
+    if (neg || *p == '+') ++p;
   }
   const char* const int_from = p;
   std::uint32_t ip = 0;
-  for (std::uint32_t v = 0; p != end && (v = digit(*p)) <= 9; ++p)
-    if (ip <= 32768U) ip = ip * 10U + v;
+  for (std::uint32_t v = 0; p != end && (v = digit(*p)) <= 9; ++p) ip = ip * 10U + v;
   auto digits = static_cast<std::uint32_t>(p - int_from);
+  if (digits > 9) {  // could have wrapped: again, growing only while <= 32768 (leading zeros count)
+    ip = 0;
+    for (const char* q = int_from; q != p; ++q)
+      if (ip <= 32768U) ip = ip * 10U + digit(*q);
+  }
   std::uint32_t fa = 0, fb = 0, nf = 0;
   if (p != end && *p == '.') {
     const char* const frac_from = ++p;
     // Digits 1..9 into fa (the common case ends here), 10..17 into fb, the rest only counted.
     const char* const end9 = end - p > 9 ? p + 9 : end;
+    // RSI writes 4 decimals: four digits at once when the next four bytes are all digits (SWAR on
+    // one 32-bit load; the bytes in memory order are the digits in reading order on little endian).
+    if (!std::is_constant_evaluated() && std::endian::native == std::endian::little && end - p >= 4) {
+      std::uint32_t x = 0;
+      std::memcpy(&x, p, 4);
+      // All four are '0'..'9' iff every high nibble is 3 and stays 3 after adding 6 (no byte > '9');
+      // a carry between bytes needs a byte >= 0xFA, whose high nibble already fails.
+      if (((x & 0xF0F0F0F0U) | (((x + 0x06060606U) & 0xF0F0F0F0U) >> 4)) == 0x33333333U) {
+        x -= 0x30303030U;                     // bytes d0 d1 d2 d3, d0 the first digit
+        x = x * 10U + (x >> 8);               // byte 0: d0 d1 as a number, byte 2: d2 d3
+        fa = (x & 0xFFU) * 100U + ((x >> 16) & 0xFFU);
+        p += 4;
+      }
+    }
     for (std::uint32_t v = 0; p != end9 && (v = digit(*p)) <= 9; ++p) fa = fa * 10U + v;
     nf = static_cast<std::uint32_t>(p - frac_from);
     if (nf == 9) {

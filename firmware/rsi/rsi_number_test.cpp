@@ -261,6 +261,18 @@ TEST(RsiNumber, DenseDecimalsEqualTheExactRatio) {
       expect_ratio(true, 0U, 0, nd);
     }
   }
+  // Over 9 integer digits (the 32-bit accumulator could wrap: 2^32 would read as 0).
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("4294967296")));
+  CHECK_EQUAL(static_cast<int>(NumberError::OutOfRange), static_cast<int>(parse_error("-4294967296.5")));
+  CHECK_EQUAL(98304, parsed_raw("0000000000001.5"));
+  CHECK_EQUAL(INT32_MIN, parsed_raw("-00000000000032768"));
+  // Four fraction digits are read at once: bytes next to '0'..'9' must still be refused.
+  CHECK_EQUAL(static_cast<int>(NumberError::NotANumber), static_cast<int>(parse_error("1.123:")));
+  CHECK_EQUAL(static_cast<int>(NumberError::NotANumber), static_cast<int>(parse_error("1.12/4")));
+  CHECK_EQUAL(static_cast<int>(NumberError::NotANumber), static_cast<int>(parse_error("1.\xFA""123")));
+  CHECK_EQUAL(static_cast<int>(NumberError::NotANumber), static_cast<int>(parse_error("1.9999\xFF")));
+  CHECK_EQUAL(q16::ratio(19999, 10000).raw(), parsed_raw("1.9999"));
+  CHECK_EQUAL(q16::ratio(-123456789, 100000000).raw(), parsed_raw("-1.23456789"));
   CHECK_EQUAL(0, parsed_raw("-0"));
   CHECK_EQUAL(0, parsed_raw("-0.000000"));
   CHECK_EQUAL(0, parsed_raw("-0.00000000000000000000000000000"));  // 32 characters: the limit

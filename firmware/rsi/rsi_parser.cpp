@@ -55,8 +55,12 @@ constexpr std::uint32_t pack4(const char* s, std::uint32_t n) {
     std::memcpy(&k, s, 4);  // one (unaligned) load on the Cortex-M7
     return k;
   }
-  std::uint32_t k = 0;
-  for (std::uint32_t i = 0; i < n && i < 4; ++i) k |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[i])) << (8 * i);
+  const auto byte = [s](std::uint32_t i) { return static_cast<std::uint32_t>(static_cast<unsigned char>(s[i])); };
+  if (n >= 4) return byte(0) | byte(1) << 8 | byte(2) << 16 | byte(3) << 24;
+  // Names are never empty (a name starts with a name character).
+  std::uint32_t k = n >= 1 ? byte(0) : 0;
+  if (n >= 2) k |= byte(1) << 8;
+  if (n >= 3) k |= byte(2) << 16;
   return k;
 }
 constexpr Name lit(std::string_view v) {
@@ -101,6 +105,7 @@ struct Cursor {
   constexpr bool at_end() const { return p == e; }
   constexpr bool skip_ws() {  // returns whether any whitespace was skipped
     const char* q = p;
+    if (q != e && *q == ' ') ++q;  // the one blank between attributes: no table look-up
     while (q != e && is(*q, kWs)) ++q;
     const bool skipped = q != p;
     p = q;
@@ -192,7 +197,8 @@ struct Cursor {
     ++c.p;
     // Duplicates: a name's bit in a 32-bit set of the tag's names rules most of them out with one
     // test; only a name whose bit is already set is compared with the others.
-    const std::uint32_t bit = 1U << ((a.name.key * 0x9E3779B1U + a.name.n) >> 27);
+    // (First byte ^ second byte) & 31 tells apart X Y Z A B C, A1..A6 and E1..E6 (RSI's names).
+    const std::uint32_t bit = 1U << ((a.name.key ^ (a.name.key >> 8)) & 31U);
     if ((seen & bit) != 0) {
       for (std::size_t k = 0; k < count; ++k)
         if (t.attrs[k].name == a.name) return ParseError::DuplicateAttribute;
@@ -222,6 +228,7 @@ ParseError from_number(NumberError e) {
   }
 }
 
+inline constexpr std::array<std::uint32_t, 6> kPoseKeys{'X', 'Y', 'Z', 'A', 'B', 'C'};
 // The six value names of a known element: X Y Z A B C (pose) or <prefix>1..<prefix>6 (axes).
 struct SixNames {
   char prefix;  // 0 for the pose
@@ -229,9 +236,8 @@ struct SixNames {
   constexpr std::size_t index(const Name& n) const {
     if (prefix == 0) {
       if (n.n != 1) return 6;
-      constexpr std::array<std::uint32_t, 6> kPose{'X', 'Y', 'Z', 'A', 'B', 'C'};
       std::size_t i = 0;
-      while (i < 6 && kPose[i] != n.key) ++i;
+      while (i < 6 && kPoseKeys[i] != n.key) ++i;
       return i;
     }
     if (n.n != 2 || (n.key & 0xFFU) != static_cast<std::uint32_t>(static_cast<unsigned char>(prefix))) return 6;

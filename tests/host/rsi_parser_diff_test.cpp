@@ -70,6 +70,7 @@ const char* const kTokens[] = {"<",  ">",    "/>", "</",   "\"",     "'",      "
 TEST_GROUP(RsiParserDiff){};
 
 TEST(RsiParserDiff, SeedsAndEveryTruncation) {
+  g_failures = 0;
   for (const std::string& s : kSeeds) {
     for (std::size_t n = 0; n <= s.size(); ++n) check_same(s.substr(0, n));
   }
@@ -104,7 +105,8 @@ TEST(RsiParserDiff, RandomMutationsSplicesAndTokens) {
 
 TEST(RsiParserDiff, NumbersInEveryLengthAndForm) {
   std::mt19937 rng(7);
-  const char alphabet[] = "0123456789000000.-+eE x";
+  // ':' and '/' border the digits (the 4-digit SWAR test must refuse them), 0xFA..0xFF carry.
+  const char alphabet[] = "0123456789000000.-+eE x:/\xFA\xFF";
   for (int k = 0; k < 300000; ++k) {
     std::string s;
     const std::size_t len = rng() % 36;
@@ -114,7 +116,10 @@ TEST(RsiParserDiff, NumbersInEveryLengthAndForm) {
   // Well-formed decimals of every integer and fraction length, around the range edges too.
   for (int k = 0; k < 300000; ++k) {
     std::string s = (rng() & 1) ? "-" : "";
-    const char* const ints[] = {"", "0", "1", "32767", "32768", "32769", "445", "99999", "000032767"};
+    // Over 9 integer digits the 32-bit accumulator wraps (4294967296 -> 0): rescanned, never wrong.
+    const char* const ints[] = {"",          "0",          "1",           "32767",           "32768",
+                                "32769",     "445",        "99999",       "000032767",       "0000000000032767",
+                                "4294967296", "4294967297", "42949672960", "000000000000000000000001"};
     s += ints[rng() % std::size(ints)];
     if (rng() % 8 != 0) {
       s += '.';
