@@ -105,7 +105,6 @@ struct Cursor {
   constexpr bool at_end() const { return p == e; }
   constexpr bool skip_ws() {  // returns whether any whitespace was skipped
     const char* q = p;
-    if (q != e && *q == ' ') ++q;  // the one blank between attributes: no table look-up
     while (q != e && is(*q, kWs)) ++q;
     const bool skipped = q != p;
     p = q;
