@@ -5,6 +5,7 @@
 // every length and form (both parsers' number functions directly too).
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
 #include <string_view>
@@ -30,8 +31,12 @@ bool same_packet(const RobPacket& a, const RobPacket& b) {
 
 int g_failures = 0;
 void check_same(const std::string& s) {
+  // The new parser reads an exact-size heap copy: under ASan (sanitize preset) a read past the end
+  // (the 4-byte loads) is caught, which a std::string's terminator would hide.
+  std::unique_ptr<char[]> exact(new char[s.size() + (s.empty() ? 1 : 0)]);
+  if (!s.empty()) std::memcpy(exact.get(), s.data(), s.size());
   RobPacket a, b;
-  const ParseError ea = parse_rob(s, a);
+  const ParseError ea = parse_rob(std::string_view(exact.get(), s.size()), a);
   const ParseError eb = reference::parse_rob(s, b);
   if (ea != eb || (ea == ParseError::Ok && !same_packet(a, b))) {
     if (++g_failures <= 5) {
@@ -42,12 +47,15 @@ void check_same(const std::string& s) {
 }
 
 void check_number(const std::string& s) {
+  std::unique_ptr<char[]> exact(new char[s.size() + (s.empty() ? 1 : 0)]);
+  if (!s.empty()) std::memcpy(exact.get(), s.data(), s.size());
+  const std::string_view v(exact.get(), s.size());
   fx::q16 a = fx::q16::from_raw(7), b = fx::q16::from_raw(7);
-  const NumberError ea = parse_q16(s, a);
+  const NumberError ea = parse_q16(v, a);
   const NumberError eb = reference::parse_q16(s, b);
   if (ea != eb || (ea == NumberError::Ok && a != b)) FAIL(("parse_q16 differs for: " + s).c_str());
   std::uint32_t ua = 5, ub = 5;
-  const NumberError fa = parse_uint(s, 1000000, ua);
+  const NumberError fa = parse_uint(v, 1000000, ua);
   const NumberError fb = reference::parse_uint(s, 1000000, ub);
   if (fa != fb || (fa == NumberError::Ok && ua != ub)) FAIL(("parse_uint differs for: " + s).c_str());
 }
