@@ -252,61 +252,15 @@ TEST(BeltforcedOverVcan, CanopenNodeSharesTheBusWithTheSensor) {
   LONGS_EQUAL(0, d.wait());
 }
 
-// Issue 5: the robot reconnects (RSI_OFF, RSI_ON) after more than the session gap (100 cycles,
-// 400 ms at 4 ms: firmware/rsi/rsi_session.hpp) and, as old RSI does, greets with an empty <Rob>
-// first. The daemon's link opens a new session, so the greeting is taken as one (not fault 203
-// rsi_missing_ipoc) and both sessions are answered.
-TEST(BeltforcedOverVcan, ReconnectWithOldRsiGreetingIsNotAFault) {
+// Two robot sessions against one daemon, each greeting with old RSI's empty <Rob> first; between
+// them either silence longer than the session gap or an immediate restart from a new source port.
+// The daemon's link must open a new session each time: both greetings taken (not fault 203
+// rsi_missing_ipoc), every packet answered. Returns the daemon's "robot:" statistics line.
+namespace {
+std::string two_sessions(const std::string& ifname, bool new_port, const char* label) {
   SensorThread sensor(ifname);
   const std::uint16_t port = free_udp_port();
-  const std::string params = "/tmp/bf_vcan_params_rc_" + std::to_string(getpid()) + ".bin";
-  write_vm_params(params);
-  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
-           "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", params,
-           "--sensor-timeout-ms", "50"});
-  std::string line, log;
-  CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
-  std::uint64_t sent = 0;
-  for (int session = 0; session < 2; ++session) {
-    emu::RobotEmulatorConfig rc;
-    rc.old_rsi_greeting = true;
-    rc.timeout = 1000;
-    emu::RobotEmulator robot(rc);
-    emu::UdpRunOptions uo;
-    uo.sensor = hal::Endpoint{kLoopback, port};
-    uo.cycles = 25;
-    const emu::RobotSummary sum = emu::run_udp(robot, uo);
-    sent += sum.counters.cycles;
-    UNSIGNED_LONGS_EQUAL(0, sum.counters.malformed);
-    if (session == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1300));  // > the 400 ms session gap
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  CHECK(d.signal(SIGUSR1));
-  CHECK_TEXT(d.wait_for("rsi: datagrams=", 3000, line, log), log.c_str());
-  unsigned datagrams = 0, accepted = 0, replies = 0, missing = 0, range = 0, greetings = 0;
-  const auto at = line.find("missing_ipoc=");
-  CHECK_TEXT(at != std::string::npos, line.c_str());
-  CHECK(std::sscanf(line.c_str(), "rsi: datagrams=%u accepted=%u replies=%u", &datagrams, &accepted, &replies) == 3);
-  CHECK_TEXT(std::sscanf(line.c_str() + at, "missing_ipoc=%u out_of_range=%u greetings=%u", &missing, &range, &greetings) == 3,
-             line.c_str());
-  std::printf("\n  reconnect: %s\n", line.c_str());
-  UNSIGNED_LONGS_EQUAL(sent + 2, datagrams);  // every packet and both greetings reached the daemon
-  UNSIGNED_LONGS_EQUAL(sent, accepted);
-  UNSIGNED_LONGS_EQUAL(2, greetings);
-  UNSIGNED_LONGS_EQUAL(0, missing);
-  CHECK_TEXT(d.wait_for("robot: sessions=2", 3000, line, log), log.c_str());
-  CHECK(d.signal(SIGTERM));
-  LONGS_EQUAL(0, d.wait());
-  std::remove(params.c_str());
-}
-
-// The robot restarts its RSI context at once (RSI_OFF; RSI_ON in KRL): a new socket on a new
-// source port, no silence. The daemon's link opens a new session on the port change, so the new
-// greeting is taken (not fault 203) and both sessions are answered.
-TEST(BeltforcedOverVcan, ImmediateRestartFromANewSourcePortIsANewSession) {
-  SensorThread sensor(ifname);
-  const std::uint16_t port = free_udp_port();
-  const std::string params = "/tmp/bf_vcan_params_np_" + std::to_string(getpid()) + ".bin";
+  const std::string params = "/tmp/bf_vcan_params_2s_" + std::to_string(getpid()) + ".bin";
   write_vm_params(params);
   Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
            "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", params,
@@ -322,14 +276,17 @@ TEST(BeltforcedOverVcan, ImmediateRestartFromANewSourcePortIsANewSession) {
     emu::RobotEmulator robot(rc);
     emu::UdpRunOptions uo;
     uo.sensor = hal::Endpoint{kLoopback, port};
-    std::uint16_t robot_port = free_udp_port();
-    while (robot_port == last_robot_port || robot_port == port) robot_port = free_udp_port();
-    last_robot_port = robot_port;
-    uo.bind = hal::Endpoint{kLoopback, robot_port};
+    if (new_port) {
+      std::uint16_t robot_port = free_udp_port();
+      while (robot_port == last_robot_port || robot_port == port) robot_port = free_udp_port();
+      last_robot_port = robot_port;
+      uo.bind = hal::Endpoint{kLoopback, robot_port};
+    }
     uo.cycles = 25;
     const emu::RobotSummary sum = emu::run_udp(robot, uo);
     sent += sum.counters.cycles;
     UNSIGNED_LONGS_EQUAL(0, sum.counters.malformed);
+    if (!new_port && session == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1300));  // > the 400 ms gap
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   CHECK(d.signal(SIGUSR1));
@@ -340,15 +297,27 @@ TEST(BeltforcedOverVcan, ImmediateRestartFromANewSourcePortIsANewSession) {
   CHECK(std::sscanf(line.c_str(), "rsi: datagrams=%u accepted=%u replies=%u", &datagrams, &accepted, &replies) == 3);
   CHECK_TEXT(std::sscanf(line.c_str() + at, "missing_ipoc=%u out_of_range=%u greetings=%u", &missing, &range, &greetings) == 3,
              line.c_str());
-  std::printf("\n  immediate restart: %s\n", line.c_str());
-  UNSIGNED_LONGS_EQUAL(sent + 2, datagrams);
+  std::printf("\n  %s: %s\n", label, line.c_str());
+  UNSIGNED_LONGS_EQUAL(sent + 2, datagrams);  // every packet and both greetings reached the daemon
   UNSIGNED_LONGS_EQUAL(sent, accepted);
   UNSIGNED_LONGS_EQUAL(2, greetings);
   UNSIGNED_LONGS_EQUAL(0, missing);
   CHECK_TEXT(d.wait_for("robot: sessions=2", 3000, line, log), log.c_str());
-  CHECK_TEXT(line.find("new_by_port=1") != std::string::npos, line.c_str());
   std::printf("  %s\n", line.c_str());
   CHECK(d.signal(SIGTERM));
   LONGS_EQUAL(0, d.wait());
   std::remove(params.c_str());
+  return line;
+}
+}  // namespace
+
+// Issue 5: the robot reconnects (RSI_OFF, RSI_ON) after more than the session gap (100 cycles,
+// 400 ms at 4 ms: firmware/rsi/rsi_session.hpp) from the same port.
+TEST(BeltforcedOverVcan, ReconnectWithOldRsiGreetingIsNotAFault) { two_sessions(ifname, false, "reconnect"); }
+
+// The robot restarts its RSI context at once (RSI_OFF; RSI_ON in KRL): a new socket on a new
+// source port, no silence: the new session is found by the port change.
+TEST(BeltforcedOverVcan, ImmediateRestartFromANewSourcePortIsANewSession) {
+  const std::string robot_line = two_sessions(ifname, true, "immediate restart");
+  CHECK_TEXT(robot_line.find("new_by_port=1") != std::string::npos, robot_line.c_str());
 }
