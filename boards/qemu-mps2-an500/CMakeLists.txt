@@ -32,6 +32,9 @@ if(BF_STEP_BUDGET STREQUAL "5500")
 endif()
 set(BF_STEP_BUDGET 2000 CACHE STRING "Budget (instructions, worst case) of the control step on Cortex-M7 (bench group 2)")
 set(BF_FULL_STEP_BUDGET 2700 CACHE STRING "Budget (instructions, worst case) of the full cell step on Cortex-M7 (bench group 1)")
+# RSI parse of the full 464-byte packet (bench group 9): measured 11136 after the parser work, a
+# regression guard at + ~8 % (it was 31206 before; docs/rsi.md "Parser cost").
+set(BF_PARSE_BUDGET 12000 CACHE STRING "Budget (instructions) of rsi::parse_rob of the full RSI 3 packet on Cortex-M7 (bench group 9)")
 
 # An OBJECT library: its strong bf_board_exit/bf_board_fault must override startup's weak ones,
 # which an archive member would not (nothing references it).
@@ -79,7 +82,7 @@ add_custom_target(benchcount ALL DEPENDS ${BF_BENCHCOUNT})
 
 add_test(NAME step_instruction_budget
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-bench.sh $<TARGET_FILE:bench> ${BF_BENCHCOUNT} ${BF_STEP_BUDGET}
-                 ${BF_FULL_STEP_BUDGET})
+                 ${BF_FULL_STEP_BUDGET} ${BF_PARSE_BUDGET})
 set_tests_properties(step_instruction_budget PROPERTIES LABELS "target" TIMEOUT 120)
 
 # --- allocation-free by construction: the link must fail when the heap is pulled in ---------

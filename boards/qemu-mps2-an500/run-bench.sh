@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # Exact guest-instruction counts per call of each benchmark group in bench.elf, counted by the
 # benchcount TCG plugin under qemu-system-arm -M mps2-an500 (-icount shift=0: deterministic).
-#   run-bench.sh BENCH_ELF BENCHCOUNT_SO [STEP_BUDGET [FULL_BUDGET]]
+#   run-bench.sh BENCH_ELF BENCHCOUNT_SO [STEP_BUDGET [FULL_BUDGET [PARSE_BUDGET]]]
 # Prints one line per group, net of the empty bracket (group 0), and fails when
 #   * the worst-case control step of issue 8 (group 2, "core": gravity compensation + belt-frame
 #     transform (sensing::compensate) + the speed gain limit (control::correction_limit) + FC1 +
 #     FC2 + PID + output clamp (control::update)) exceeds STEP_BUDGET (default 2000: the target), or
 #   * the worst-case full cell step (group 1: sensing::compensate + app::step in FORCE, i.e. also
 #     command, supervisor, state machine, selection, rotation into the correction frame and the
-#     POSCORR limiter) exceeds FULL_BUDGET (default: not checked).
+#     POSCORR limiter) exceeds FULL_BUDGET (default: not checked), or
+#   * parsing the full RSI 3 packet (group 9, rsi::parse_rob of 464 bytes) exceeds PARSE_BUDGET
+#     (default: not checked).
 set -euo pipefail
-ELF=$1; PLUGIN=$2; BUDGET=${3:-2000}; FULL_BUDGET=${4:-0}
+ELF=$1; PLUGIN=$2; BUDGET=${3:-2000}; FULL_BUDGET=${4:-0}; PARSE_BUDGET=${5:-0}
 QEMU=${BF_QEMU_ARM:-qemu-system-arm}
 addr() { arm-none-eabi-nm "$ELF" | awk -v s="$1" '$3==s{print "0x"$1}'; }
 B=$(addr bench_begin); E=$(addr bench_end); G=$(addr bench_group)
@@ -22,7 +24,7 @@ set +e
 rc=$?
 set -e
 [ $rc -eq 0 ] || { echo "run-bench: image exited with $rc" >&2; cat "$LOG" >&2; exit 2; }
-awk -v budget="$BUDGET" -v full_budget="$FULL_BUDGET" '
+awk -v budget="$BUDGET" -v full_budget="$FULL_BUDGET" -v parse_budget="$PARSE_BUDGET" '
   /^benchcount: group/ {
     for (i = 1; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
     g = $3 + 0; sub(":", "", g); n[g] = v["n"]; mn[g] = v["min"]; mx[g] = v["max"]; me[g] = v["mean"]; ng = g + 1
@@ -43,6 +45,11 @@ awk -v budget="$BUDGET" -v full_budget="$FULL_BUDGET" '
     if (full_budget > 0) {
       if (full > full_budget) { printf "FAIL: worst full cell step (group 1) %d > budget %d instructions\n", full, full_budget; fail = 1 }
       else printf "ok: worst full cell step (group 1) %d <= budget %d instructions (%.1f%% of budget)\n", full, full_budget, 100 * full / full_budget
+    }
+    parse = mx[9] - mn[0]
+    if (parse_budget > 0) {
+      if (parse > parse_budget) { printf "FAIL: RSI parse of the full packet (group 9) %d > budget %d instructions\n", parse, parse_budget; fail = 1 }
+      else printf "ok: RSI parse of the full packet (group 9) %d <= budget %d instructions (%.1f%% of budget)\n", parse, parse_budget, 100 * parse / parse_budget
     }
     exit fail
   }' "$LOG"
