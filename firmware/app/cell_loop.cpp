@@ -26,9 +26,13 @@ void init(const CellConfig& c, CellLoopState& s) {
   s.f_ref_target_n = c.f_ref_n;
 }
 
-void restart_session(CellLoopState& s) {
+Fault restart_session(CellLoopState& s) {
   s.limiter = rsi::LimiterState{};
   s.total_clipped_last = false;
+  const Verdict v = check_new_session(s.faults, s.sm.state);
+  CellEvent ev{};
+  if (fault_event(v, ev)) dispatch(s.sm, ev);
+  return v.fault;
 }
 
 namespace {

@@ -97,8 +97,11 @@ struct CellLoopState {
 };
 
 void init(const CellConfig& c, CellLoopState& s);
-// A new RSI session (the robot's POSCORR total restarts at 0).
-void restart_session(CellLoopState& s);
+// A new RSI session (not the first; the robot's POSCORR total restarts at 0): the limiter's copy
+// restarts with it. While correcting (APPROACH/FORCE/RETRACT) the robot has restarted (part of)
+// its program under the cell: RsiSessionRestarted (Hold: FAULT, no further correction, <Stop>),
+// never a silent continuation with the controller's old integral. Returns the fault raised (or None).
+Fault restart_session(CellLoopState& s);
 
 CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, const CellInputs& in);
 

@@ -302,6 +302,54 @@ TEST(CellLoop, RsiPacketsMissingHoldsInEveryCorrectingState) {
   CHECK(on_rsi_gap(cfg, st, 1000) == Fault::None);  // IDLE: nothing to miss
 }
 
+// A robot that restarts RSI (RSI_ON again) while the cell corrects has restarted (part of) its
+// program: the cell must not keep pressing with the old integral and a zeroed POSCORR copy.
+TEST(CellLoop, NewRsiSessionWhileCorrectingHoldsAndStopsInEveryCorrectingState) {
+  for (int which = 0; which < 3; ++which) {  // APPROACH, FORCE, RETRACT
+    init(cfg, st);
+    in = CellInputs{};
+    in.force = pressing(0_q16);
+    if (which == 0) {
+      run({CommandKind::Enable, 1_q16});
+      run({CommandKind::Approach, {}});
+    } else {
+      enter_force();
+      in.force = pressing(10_q16);
+      for (int i = 0; i < 20; ++i) run();  // a total and an integral to be stale
+      if (which == 2) run({CommandKind::Retract, {}});
+    }
+    CHECK(st.limiter.total.z != q16::zero());
+    CHECK(restart_session(st) == Fault::RsiSessionRestarted);
+    CHECK(st.sm.state == CellState::Fault && !st.sm.fault_retracting);
+    CHECK(st.faults.latched() == Fault::RsiSessionRestarted);
+    UNSIGNED_LONGS_EQUAL(1, st.faults.count(Fault::RsiSessionRestarted));
+    CHECK(st.limiter.total == Pose6{});  // the robot's total restarted at 0: so does the copy
+    const CellOutputs o = run();           // the new session's first packet: hold and stop
+    CHECK(o.rkorr == Pose6{});
+    CHECK(o.stop && !o.correcting);
+    CHECK(!run({CommandKind::Approach, {}}).command_accepted);  // only reset leaves FAULT
+    CHECK(run({CommandKind::Reset, {}}).state == CellState::Idle);
+    CHECK(st.faults.latched() == Fault::None);
+  }
+}
+
+TEST(CellLoop, NewRsiSessionInIdleOrFaultIsSilent) {
+  CHECK(restart_session(st) == Fault::None);  // IDLE: the robot starts its program
+  CHECK(st.sm.state == CellState::Idle);
+  UNSIGNED_LONGS_EQUAL(0, st.faults.count(Fault::RsiSessionRestarted));
+  CHECK(st.faults.latched() == Fault::None);
+  enter_force();
+  CHECK(on_rsi_gap(cfg, st, cfg.rsi_missing_limit_cycles + 1u) == Fault::RsiPacketsMissing);
+  CHECK(restart_session(st) == Fault::None);  // FAULT: latched already, the first fault stays
+  CHECK(st.faults.latched() == Fault::RsiPacketsMissing);
+  UNSIGNED_LONGS_EQUAL(0, st.faults.count(Fault::RsiSessionRestarted));
+  run({CommandKind::Reset, {}});
+  CHECK(restart_session(st) == Fault::None);  // IDLE after the reset: the robot starts again
+  in.force = pressing(0_q16);  // off the belt again
+  CHECK(run({CommandKind::Enable, 1_q16}).state == CellState::Idle);
+  CHECK(run({CommandKind::Approach, {}}).state == CellState::Approach);
+}
+
 TEST(CellLoop, RobotDelayCounterRisingPastLimitHolds) {
   enter_force();
   in.robot_delay_present = true;

@@ -70,6 +70,14 @@ Verdict check_rsi_gap(const CellConfig& c, FaultLog& log, CellState state, std::
   return v;
 }
 
+Verdict check_new_session(FaultLog& log, CellState state) {
+  Verdict v;
+  if (!active(state)) return v;
+  v.reaction = log.raise(Fault::RsiSessionRestarted);
+  v.fault = Fault::RsiSessionRestarted;
+  return v;
+}
+
 bool fault_event(const Verdict& v, CellEvent& ev) {
   if (v.reaction == Reaction::Retract) ev = CellEvent::FaultRetract;
   else if (v.reaction == Reaction::Hold) ev = CellEvent::FaultHold;

@@ -67,6 +67,11 @@ Verdict supervise(const CellConfig& c, SupervisorState& s, FaultLog& log, const 
 // cycles -> RsiPacketsMissing (Hold).
 Verdict check_rsi_gap(const CellConfig& c, FaultLog& log, CellState state, std::uint32_t cycles_missing);
 
+// A new RSI session (not the first) began in `state`: in APPROACH/FORCE/RETRACT the robot has
+// restarted (part of) its program under the cell -> RsiSessionRestarted (Hold); in IDLE (the robot
+// starts its program) and FAULT (latched already) it is silent.
+Verdict check_new_session(FaultLog& log, CellState state);
+
 // The event the state machine gets for a verdict (None when only counted).
 bool fault_event(const Verdict& v, CellEvent& ev);
 

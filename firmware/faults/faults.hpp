@@ -36,6 +36,7 @@ enum class Fault : std::uint16_t {
   RsiWrongPeer = 205,     // datagram from an address that is not the configured robot
   RsiPacketsMissing = 206,  // no packet for the configured number of cycles while correcting
   RsiLate = 207,          // robot reported late replies (Delay) above the limit
+  RsiSessionRestarted = 208,  // a new RSI session (RSI_ON again) began while correcting
   // --- control ---
   ForceAboveLimit = 301,      // compensated contact force beyond the configured maximum
   CorrectionLimit = 302,      // total correction reached its limit (POSCORR envelope)
@@ -64,7 +65,7 @@ struct FaultInfo {
   std::string_view text;
 };
 
-inline constexpr std::array<FaultInfo, 31> kFaultTable{{
+inline constexpr std::array<FaultInfo, 32> kFaultTable{{
     {Fault::SensorTimeout, Reaction::Retract, "sensor_timeout", "force sensor stopped answering"},
     {Fault::SensorCriticalStatus, Reaction::Retract, "sensor_critical_status", "force sensor reports a critical status"},
     {Fault::GageSaturated, Reaction::Retract, "gage_saturated", "strain gage saturated (overload or broken cable)"},
@@ -82,6 +83,7 @@ inline constexpr std::array<FaultInfo, 31> kFaultTable{{
     {Fault::RsiWrongPeer, Reaction::Count, "rsi_wrong_peer", "datagram from an address other than the robot"},
     {Fault::RsiPacketsMissing, Reaction::Hold, "rsi_packets_missing", "robot stopped sending RSI packets"},
     {Fault::RsiLate, Reaction::Hold, "rsi_late", "robot reports late RSI replies"},
+    {Fault::RsiSessionRestarted, Reaction::Hold, "rsi_session_restarted", "robot restarted its RSI session while correcting"},
     {Fault::ForceAboveLimit, Reaction::Retract, "force_above_limit", "contact force above the configured limit"},
     {Fault::CorrectionLimit, Reaction::Retract, "correction_limit", "total path correction reached its limit"},
     {Fault::ReferenceOutOfRange, Reaction::Count, "reference_out_of_range", "reference force outside the working range refused"},

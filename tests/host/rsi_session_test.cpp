@@ -275,9 +275,11 @@ struct ForceRig {
 
 // Why the firmware's POSCORR total restarts with the session: RSI_ON restarts the robot's total
 // at 0, and the cell's limiter must count the same thing or its +-5 mm envelope is off by what
-// the last session used. A robot pressing in FORCE restarts RSI at once from a new port; after
-// it the cell's total follows the new robot's total, not old + new.
-TEST(RsiSessionEndToEnd, PoscorrTotalRestartsWithTheRobotsOnARestartFromANewPort) {
+// the last session used. A robot pressing in FORCE restarts RSI at once from a new port: it has
+// restarted (part of) its program under the cell, so the cell does not press on with the old
+// integral: RsiSessionRestarted (208, Hold): FAULT, no further correction, <Stop> to the robot.
+// The cell's total follows the new robot's total (0: nothing sent since), not old + new.
+TEST(RsiSessionEndToEnd, RestartFromANewPortWhilePressingHoldsStopsAndRestartsThePoscorrTotal) {
   ForceRig r;
   r.run_cycles(75);
   CHECK(r.cell->command({bf::app::CommandKind::Tare, {}}));
@@ -290,16 +292,33 @@ TEST(RsiSessionEndToEnd, PoscorrTotalRestartsWithTheRobotsOnARestartFromANewPort
   const double before = r.robot->total_correction()[2];
   CHECK(before < -0.5);  // pressed into the belt
   DOUBLES_EQUAL(before, r.cell->loop_state().limiter.total.z.to_double(), 1e-3);
+  CHECK(r.cell->faults().latched() == bf::Fault::None);
 
   r.restart_rsi();
   r.run_cycles(200);
   const double after = r.robot->total_correction()[2];
   std::printf("\n[rsi_session] POSCORR Z total: session 1 %.4f mm; session 2 robot %.4f mm, cell limiter %.4f mm\n",
               before, after, r.cell->loop_state().limiter.total.z.to_double());
-  CHECK(r.robot->running());
-  CHECK(r.state() == bf::app::CellState::Force);
+  CHECK(r.state() == bf::app::CellState::Fault);
+  CHECK(r.cell->faults().latched() == bf::Fault::RsiSessionRestarted);
+  UNSIGNED_LONGS_EQUAL(1, r.cell->faults().count(bf::Fault::RsiSessionRestarted));
+  CHECK(!r.robot->running());  // the first reply of the new session carried <Stop>
+  CHECK(r.robot->stop_reason() == bf::emu::StopReason::StopRequested);
   UNSIGNED_LONGS_EQUAL(2, r.cell->counters().sessions);
   UNSIGNED_LONGS_EQUAL(1, r.cell->link().session().n.source_port);
+  DOUBLES_EQUAL(0.0, after, 1e-9);  // nothing sent in the new session
   DOUBLES_EQUAL(after, r.cell->loop_state().limiter.total.z.to_double(), 1e-3);
+}
+
+// The robot restarts RSI while the cell is IDLE (it starts its program): no fault.
+TEST(RsiSessionEndToEnd, RestartFromANewPortInIdleIsNotAFault) {
+  ForceRig r;
+  r.run_cycles(50);
+  r.restart_rsi();
+  r.run_cycles(50);
+  CHECK(r.state() == bf::app::CellState::Idle);
+  CHECK(r.robot->running());
+  UNSIGNED_LONGS_EQUAL(2, r.cell->counters().sessions);
+  UNSIGNED_LONGS_EQUAL(0, r.cell->faults().count(bf::Fault::RsiSessionRestarted));
   CHECK(r.cell->faults().latched() == bf::Fault::None);
 }
