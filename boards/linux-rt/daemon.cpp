@@ -308,10 +308,14 @@ void Daemon::on_rsi(std::uint64_t t_wake) {
 }
 
 // The robot's POSCORR total restarted at 0 with RSI_ON: the limiter's copy restarts with it (the
-// first session starts from app::init's zero), and so do the packet-interval statistics.
+// first session starts from app::init's zero), and so do the packet-interval statistics. A new
+// session while correcting latches RsiSessionRestarted (Hold): the cell answers with <Stop> and
+// --approach-on-start does not approach again until a reset.
 void Daemon::on_new_session(rsi::SessionTrigger why) {
   if (why != rsi::SessionTrigger::First) {
-    app::restart_session(cell_);
+    if (const Fault f = app::restart_session(cell_); f != Fault::None)
+      std::fprintf(stderr, "beltforced: new RSI session while correcting: fault %u %s (hold, stop)\n",
+                   static_cast<unsigned>(f), fault_name(f));
     stats_.new_session();
   }
   correction_mm_ = q16{};
@@ -323,7 +327,7 @@ void Daemon::on_new_session(rsi::SessionTrigger why) {
 }
 
 rsi::SessionConfig Daemon::session_config() const {
-  rsi::SessionConfig s;
+  rsi::SessionConfig s = params_.cell.rsi.session;  // 0x2504-0x2506 (docs/parameters.md)
   s.cycle_us = params_.cell.cycle_us;
   return s;
 }

@@ -15,7 +15,8 @@
 //
 // The parameter service talks to it through command() and status() (params::CellLink).
 // configure() replaces the cell's configuration when it validates and the cell is not correcting;
-// the ati and rsi sections are taken at construction only (the driver and link own copies).
+// the ati and rsi sections are taken at construction only (the driver and link own copies), except
+// rsi.session (the session detector's limits), which the link takes at once.
 #pragma once
 
 #include <cstdint>
@@ -93,7 +94,8 @@ class Cell {
   bool on_datagram() {
     // The link tells a new RSI session (rsi_session.hpp: silence, a new source port, an IPOC that
     // went back or jumped) and has restarted itself, so old RSI's greeting is taken; the robot's
-    // POSCORR total restarted at 0 with RSI_ON, so the limiter's copy restarts with it.
+    // POSCORR total restarted at 0 with RSI_ON, so the limiter's copy restarts with it. While
+    // correcting this is RsiSessionRestarted (Hold): this packet is answered with <Stop>.
     const rsi::PollResult r = link_.poll(clock_.now_ns());
     if (r.session != rsi::SessionTrigger::None) {
       if (r.session != rsi::SessionTrigger::First) restart_session(loop_);
@@ -167,6 +169,7 @@ class Cell {
     cfg_ = cfg;
     cfg_.ati = ati;
     cfg_.rsi = rsi;
+    cfg_.rsi.session = cfg.rsi.session;  // the session rules are the link's live settings
     model_ = prepare(cfg_);
     gravity_ = sensing::prepare(cfg_.gravity);
     link_.set_session_config(link_config(cfg_).session);

@@ -26,6 +26,16 @@ Fault validate(const CellConfig& c) {
   if (!sensing::ati::validate(c.ati)) return Fault::InvalidParameter;
   if (static_cast<std::uint8_t>(c.correction_frame) > static_cast<std::uint8_t>(CorrectionFrame::Belt))
     return Fault::InvalidParameter;
+  // The session detector counts in the cell's cycle (Cell and beltforced set it so). A gap or jump
+  // limit below the packets-missing limit would call a short gap while correcting a new session
+  // before RsiPacketsMissing could name it (both Hold, but the wrong fault and a zeroed total).
+  {
+    rsi::SessionConfig sc = c.rsi.session;
+    sc.cycle_us = c.cycle_us;
+    if (!rsi::valid(sc)) return Fault::InvalidParameter;
+    if (sc.gap_cycles < c.rsi_missing_limit_cycles || sc.jump_cycles < c.rsi_missing_limit_cycles)
+      return Fault::InvalidParameter;
+  }
 
   // Forces: 0 <= min < max < limit; the contact band sits inside the working range.
   if (c.working_range_min_n < zero || !(c.working_range_min_n < c.working_range_max_n)) return Fault::InvalidParameter;

@@ -86,4 +86,13 @@ TEST(CellConfig, StructuralErrorsAreInvalidParameter) {
   CHECK(bad([](CellConfig& c) { c.correction_frame = static_cast<CorrectionFrame>(9); }));
   CHECK(bad([](CellConfig& c) { c.stability_margin = 1_q16; }));
   CHECK(bad([](CellConfig& c) { c.f_ref_ramp_n_per_s = 0_q16; }));
+  // The session detector's limits: rsi::valid() and not below the packets-missing limit.
+  CHECK(bad([](CellConfig& c) { c.rsi.session.gap_cycles = 1'000'001; }));
+  CHECK(bad([](CellConfig& c) { c.rsi.session.jump_cycles = 1'000'001; }));
+  CHECK(bad([](CellConfig& c) { c.rsi.session.gap_cycles = c.rsi_missing_limit_cycles - 1u; }));
+  CHECK(bad([](CellConfig& c) { c.rsi.session.jump_cycles = c.rsi_missing_limit_cycles - 1u; }));
+  CellConfig ok = default_cell_config();
+  ok.rsi.session.gap_cycles = ok.rsi.session.jump_cycles = ok.rsi_missing_limit_cycles;  // equal: accepted
+  ok.rsi.session.use_ipoc = false;
+  CHECK(validate(ok) == Fault::None);
 }

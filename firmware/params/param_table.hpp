@@ -12,7 +12,7 @@
 // Indices never change meaning once released (stored sets and EDS files refer to them); retired
 // ones stay reserved. Ranges: 0x1000-0x1FFF CiA 301 communication profile, 0x2000 access and
 // commands, 0x21xx controller, 0x22xx cell, 0x23xx gravity compensation / belt frame, 0x24xx
-// force sensor, 0x25xx RSI link (reserved until those configs join CellConfig), 0x2Fxx this node's
+// force sensor, 0x25xx RSI link, 0x2Fxx this node's
 // CANopen settings, 0x30xx telemetry (read-only, mapped into the TPDOs).
 //
 // Writes: a setter stores one value into a candidate copy of the set (returning Invalid or
@@ -349,6 +349,16 @@ inline constexpr ParamDef kParamRows[] = {
    nullptr, nullptr, "",
    [](const ParamSet& p) -> std::string_view { return p.cell.rsi.sen_type.view(); },
    [](ParamSet& p, std::string_view v) -> Check { return p.cell.rsi.sen_type.set(v) ? Check::Ok : Check::Invalid; }},
+  // The session detector (firmware/rsi/rsi_session.hpp); cycle_us is the cell's cycle.
+  {0x2504, 0, 0, PType::U32, Access::Rw, Source::Config, false, 1, 1000000, "rsi.session_gap_cycles", "cycles",
+   "a new RSI session after a silence of more than this many cycles; keep it at least the robot's RSI Timeout; not below limits.rsi_missing_limit_cycles",
+   BF_INT(p.cell.rsi.session.gap_cycles, std::uint32_t)},
+  {0x2505, 0, 0, PType::U32, Access::Rw, Source::Config, false, 1, 1000000, "rsi.session_jump_cycles", "cycles",
+   "a new RSI session when IPOC advances by more than this many cycles; keep it at least the robot's RSI Timeout; not below limits.rsi_missing_limit_cycles",
+   BF_INT(p.cell.rsi.session.jump_cycles, std::uint32_t)},
+  {0x2506, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "rsi.session_use_ipoc", "",
+   "tell sessions by IPOC too (IPOC fell or jumped; assumes IPOC counts the controller's ms); 0 = silence and source port only",
+   BF_INT(p.cell.rsi.session.use_ipoc, bool)},
 
   // ---- this node ----
   {0x2F00, 0, 0, PType::U8, Access::Rw, Source::Config, false, 1, 127, "canopen.node_id", "",

@@ -197,3 +197,33 @@ TEST(ParamTable, CycleSetsControllerPeriodsToo) {
   LONGS_EQUAL(12000, g_active.cell.pid.tc_us);
   LONGS_EQUAL(12000, g_active.cell.speed_gain.tc_us);
 }
+
+// The RSI session detector's limits (0x2504-0x2506): defaults from rsi::SessionConfig, written
+// into the set the cell and beltforced take, cross-checked against the packets-missing limit.
+TEST(ParamTable, SessionDetectorRows) {
+  const rsi::SessionConfig d{};
+  LONGS_EQUAL(d.gap_cycles, get(0x2504, 0));
+  LONGS_EQUAL(d.jump_cycles, get(0x2505, 0));
+  LONGS_EQUAL(d.use_ipoc ? 1 : 0, get(0x2506, 0));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2504, 0, 250).abort));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2505, 0, 300).abort));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2506, 0, 0).abort));
+  LONGS_EQUAL(250, g_active.cell.rsi.session.gap_cycles);
+  LONGS_EQUAL(300, g_active.cell.rsi.session.jump_cycles);
+  CHECK_FALSE(g_active.cell.rsi.session.use_ipoc);
+  // Out of the row's range: refused, nothing changes.
+  CHECK(set(0x2504, 0, 0).abort != Abort::None);
+  CHECK(set(0x2505, 0, 1'000'001).abort != Abort::None);
+  LONGS_EQUAL(250, g_active.cell.rsi.session.gap_cycles);
+  LONGS_EQUAL(300, g_active.cell.rsi.session.jump_cycles);
+  // Below the packets-missing limit (5 cycles): the cross-check refuses it (InvalidParameter).
+  const long missing = g_active.cell.rsi_missing_limit_cycles;
+  WriteResult w = set(0x2504, 0, missing - 1);
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
+  LONGS_EQUAL(Fault::InvalidParameter, w.fault);
+  w = set(0x2505, 0, missing - 1);
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2504, 0, missing).abort));
+  // ... and the missing limit cannot be raised above them afterwards.
+  UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2217, 0, missing + 1).abort));
+}

@@ -29,7 +29,8 @@
 // IPOC advance of more than 100 cycles happens inside one session. A false "new session" is
 // the unsafe error (the firmware's total is zeroed while the robot's is not: the limits drift),
 // a missed one the safe error (the firmware's total is too large: it clips early). Raise both
-// limits to at least the robot's Timeout if it is configured higher.
+// limits to at least the robot's Timeout if it is configured higher (CAN parameters 0x2504
+// gap_cycles, 0x2505 jump_cycles, 0x2506 use_ipoc; firmware/params/param_table.hpp).
 #pragma once
 
 #include <cstdint>

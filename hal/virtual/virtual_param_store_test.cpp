@@ -2,9 +2,15 @@
 
 #include <array>
 
+#include "firmware/params/param_record.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace bf::hal;
+
+// The largest parameter record (every stored value of the table) must fit the virtual store, or a
+// table that grew would make every save fail on the virtual HAL.
+static_assert(bf::params::kMaxRecord <= VirtualParamStore::kCapacity);
 
 TEST_GROUP(VirtualParamStore) {
   VirtualParamStore store;

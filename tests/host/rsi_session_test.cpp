@@ -322,3 +322,24 @@ TEST(RsiSessionEndToEnd, RestartFromANewPortInIdleIsNotAFault) {
   UNSIGNED_LONGS_EQUAL(0, r.cell->faults().count(bf::Fault::RsiSessionRestarted));
   CHECK(r.cell->faults().latched() == bf::Fault::None);
 }
+
+// The session detector's limits are parameters (0x2504-0x2506): configure() hands them to the link
+// at once (the rest of the rsi section stays as constructed), counted in the cell's cycle.
+TEST(RsiSessionEndToEnd, ConfigureHandsTheSessionLimitsToTheLink) {
+  ForceRig r;
+  bf::app::CellConfig c = r.cell->config();
+  c.rsi.session.gap_cycles = 300;
+  c.rsi.session.jump_cycles = 400;
+  c.rsi.session.use_ipoc = false;
+  c.rsi.send_ak = !c.rsi.send_ak;  // taken at construction only
+  CHECK(r.cell->configure(c) == bf::Fault::None);
+  const bf::rsi::SessionConfig& s = r.cell->link().config().session;
+  UNSIGNED_LONGS_EQUAL(300, s.gap_cycles);
+  UNSIGNED_LONGS_EQUAL(400, s.jump_cycles);
+  CHECK_FALSE(s.use_ipoc);
+  UNSIGNED_LONGS_EQUAL(c.cycle_us, s.cycle_us);
+  CHECK(r.cell->config().rsi.send_ak != c.rsi.send_ak);
+  c.rsi.session.gap_cycles = c.rsi_missing_limit_cycles - 1u;  // below the packets-missing limit
+  CHECK(r.cell->configure(c) == bf::Fault::InvalidParameter);
+  UNSIGNED_LONGS_EQUAL(300, r.cell->link().config().session.gap_cycles);
+}
