@@ -321,3 +321,47 @@ TEST(BeltforcedOverVcan, ImmediateRestartFromANewSourcePortIsANewSession) {
   const std::string robot_line = two_sessions(ifname, true, "immediate restart");
   CHECK_TEXT(robot_line.find("new_by_port=1") != std::string::npos, robot_line.c_str());
 }
+
+// The robot restarts RSI at once (new source port) while the daemon approaches the belt
+// (--approach-on-start): a new session while correcting is fault 208 rsi_session_restarted
+// (Hold): the first reply of the new session carries <Stop>1</Stop>, and the daemon does not
+// approach again by itself. (The reconnect cases above restart in IDLE: no fault.)
+TEST(BeltforcedOverVcan, RestartWhileApproachingHoldsAndStopsTheRobot) {
+  SensorThread sensor(ifname);
+  const std::uint16_t port = free_udp_port();
+  const std::string params = "/tmp/bf_vcan_params_rs_" + std::to_string(getpid()) + ".bin";
+  write_vm_params(params);
+  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
+           "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", params,
+           "--sensor-timeout-ms", "50", "--approach-on-start", "yes"});
+  std::string line, log;
+  CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
+  emu::RobotSummary sum[2];
+  std::uint16_t robot_port = 0;
+  for (int session = 0; session < 2; ++session) {
+    emu::RobotEmulatorConfig rc;
+    rc.timeout = 1000;
+    emu::RobotEmulator robot(rc);
+    emu::UdpRunOptions uo;
+    uo.sensor = hal::Endpoint{kLoopback, port};
+    std::uint16_t p = free_udp_port();
+    while (p == robot_port || p == port) p = free_udp_port();
+    robot_port = p;
+    uo.bind = hal::Endpoint{kLoopback, robot_port};
+    uo.cycles = 25;  // 0.1 s of approach (0.02 mm per cycle, no contact)
+    sum[session] = emu::run_udp(robot, uo);
+  }
+  std::printf("\n  restart while approaching: session 1 robot stop %s after %llu cycles; session 2 robot stop %s after %llu cycles\n",
+              emu::to_string(sum[0].stop), static_cast<unsigned long long>(sum[0].counters.cycles), emu::to_string(sum[1].stop),
+              static_cast<unsigned long long>(sum[1].counters.cycles));
+  // Session 1 must have approached without a fault, or the restart is not seen while correcting.
+  CHECK_TEXT(sum[0].stop == emu::StopReason::Completed, log.c_str());
+  CHECK_TEXT(sum[1].stop == emu::StopReason::StopRequested, log.c_str());
+  CHECK(sum[1].counters.cycles <= 2);  // stopped by the reply to its first packet
+  CHECK_TEXT(d.wait_for("fault 208 rsi_session_restarted", 3000, line, log), log.c_str());
+  std::printf("  %s\n", line.c_str());
+  CHECK(d.signal(SIGTERM));
+  LONGS_EQUAL(0, d.wait());
+  std::remove(params.c_str());
+}
