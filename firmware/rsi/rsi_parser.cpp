@@ -68,7 +68,9 @@ constexpr Name lit(std::string_view v) {
 }
 constexpr bool operator==(const Name& a, const Name& b) {
   if (a.n != b.n || a.key != b.key) return false;
-  for (std::uint32_t i = 4; i < a.n; ++i)
+  // Bound by b.n (equal to a.n here): callers pass the literal as b, so the compiler sees the
+  // literal's length (GCC 12 -O2 -Warray-bounds flagged the a.n bound against the 1-byte "D").
+  for (std::uint32_t i = 4; i < b.n; ++i)
     if (a.s[i] != b.s[i]) return false;
   return true;
 }
