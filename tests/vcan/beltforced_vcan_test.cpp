@@ -358,7 +358,11 @@ TEST(BeltforcedOverVcan, RestartWhileApproachingHoldsAndStopsTheRobot) {
   // Session 1 must have approached without a fault, or the restart is not seen while correcting.
   CHECK_TEXT(sum[0].stop == emu::StopReason::Completed, log.c_str());
   CHECK_TEXT(sum[1].stop == emu::StopReason::StopRequested, log.c_str());
-  CHECK(sum[1].counters.cycles <= 2);  // stopped by the reply to its first packet
+  // Stopped by the reply to its first packet: 1-2 cycles, plus one for every cycle that reply came
+  // late (the robot sends on while it waits; seen once in the TCG PREEMPT_RT guest: 3 cycles).
+  const auto& c1 = sum[1].counters;
+  CHECK_TEXT(c1.cycles <= 2 + c1.late + c1.sender_slips, ("cycles " + std::to_string(c1.cycles) + ", late " +
+                                                           std::to_string(c1.late)).c_str());
   CHECK_TEXT(d.wait_for("fault 208 rsi_session_restarted", 3000, line, log), log.c_str());
   std::printf("  %s\n", line.c_str());
   CHECK(d.signal(SIGTERM));
