@@ -53,6 +53,26 @@ TEST_GROUP(CellLoop) {
     in.force = pressing(3_q16);
     CHECK(run().state == CellState::Force);
   }
+  // A fresh cell driven into one of the states that correct: 0 APPROACH, 1 FORCE, 2 RETRACT.
+  // `session`: the robot's RSI session starts first, as on the machine; `pressing_cycles`: cycles
+  // at 10 N in FORCE before a retract (a limiter total and an integral to go stale).
+  void enter_correcting(int which, bool session, int pressing_cycles = 0) {
+    init(cfg, st);
+    if (session) restart_session(st);
+    in = CellInputs{};
+    in.force = pressing(0_q16);
+    if (which == 0) {
+      run({CommandKind::Enable, 1_q16});
+      run({CommandKind::Approach, {}});
+      return;
+    }
+    enter_force();
+    if (pressing_cycles > 0) {
+      in.force = pressing(10_q16);
+      for (int i = 0; i < pressing_cycles; ++i) run();
+    }
+    if (which == 2) run({CommandKind::Retract, {}});
+  }
 };
 
 TEST(CellLoop, IdleSendsNothingAndDoesNotStop) {
@@ -222,17 +242,7 @@ TEST(CellLoop, TareOnlyInIdle) {
 
 TEST(CellLoop, SensorTimeoutInApproachForceAndRetractRetractsThenHoldsAndStops) {
   for (int which = 0; which < 3; ++which) {
-    init(cfg, st);
-    restart_session(st);
-    in = CellInputs{};
-    in.force = pressing(0_q16);
-    if (which == 0) {
-      run({CommandKind::Enable, 1_q16});
-      run({CommandKind::Approach, {}});
-    } else {
-      enter_force();
-      if (which == 2) run({CommandKind::Retract, {}});
-    }
+    enter_correcting(which, true);
     in.force.health.age_us = cfg.sensor_timeout_us + 1;
     CellOutputs o = run();
     CHECK(o.state == CellState::Fault);
@@ -281,16 +291,7 @@ TEST(CellLoop, ForceAboveLimitInIdleHoldsWithoutMoving) {
 
 TEST(CellLoop, RsiPacketsMissingHoldsInEveryCorrectingState) {
   for (int which = 0; which < 3; ++which) {
-    init(cfg, st);
-    in = CellInputs{};
-    in.force = pressing(0_q16);
-    if (which == 0) {
-      run({CommandKind::Enable, 1_q16});
-      run({CommandKind::Approach, {}});
-    } else {
-      enter_force();
-      if (which == 2) run({CommandKind::Retract, {}});
-    }
+    enter_correcting(which, false);
     CHECK(on_rsi_gap(cfg, st, cfg.rsi_missing_limit_cycles) == Fault::None);
     CHECK(on_rsi_gap(cfg, st, cfg.rsi_missing_limit_cycles + 1u) == Fault::RsiPacketsMissing);
     CHECK(st.sm.state == CellState::Fault && !st.sm.fault_retracting);
@@ -306,18 +307,7 @@ TEST(CellLoop, RsiPacketsMissingHoldsInEveryCorrectingState) {
 // program: the cell must not keep pressing with the old integral and a zeroed POSCORR copy.
 TEST(CellLoop, NewRsiSessionWhileCorrectingHoldsAndStopsInEveryCorrectingState) {
   for (int which = 0; which < 3; ++which) {  // APPROACH, FORCE, RETRACT
-    init(cfg, st);
-    in = CellInputs{};
-    in.force = pressing(0_q16);
-    if (which == 0) {
-      run({CommandKind::Enable, 1_q16});
-      run({CommandKind::Approach, {}});
-    } else {
-      enter_force();
-      in.force = pressing(10_q16);
-      for (int i = 0; i < 20; ++i) run();  // a total and an integral to be stale
-      if (which == 2) run({CommandKind::Retract, {}});
-    }
+    enter_correcting(which, false, 20);  // a total and an integral to be stale
     CHECK(st.limiter.total.z != q16::zero());
     CHECK(restart_session(st) == Fault::RsiSessionRestarted);
     CHECK(st.sm.state == CellState::Fault && !st.sm.fault_retracting);
@@ -437,17 +427,7 @@ TEST(CellLoop, EverySensorFaultAndForceLimitRetractInEveryActiveState) {
                {AboveLimit, Fault::ForceAboveLimit}};
   for (const auto& k : cases)
     for (int which = 0; which < 3; ++which) {  // APPROACH, FORCE, RETRACT
-      init(cfg, st);
-      restart_session(st);
-      in = CellInputs{};
-      in.force = pressing(0_q16);
-      if (which == 0) {
-        run({CommandKind::Enable, 1_q16});
-        run({CommandKind::Approach, {}});
-      } else {
-        enter_force();
-        if (which == 2) run({CommandKind::Retract, {}});
-      }
+      enter_correcting(which, true);
       const CellState before = st.sm.state;
       switch (k.what) {
         case Timeout: in.force.health.age_us = cfg.sensor_timeout_us + 1; break;
