@@ -87,6 +87,24 @@ std::uint16_t free_udp_port() {
   probe.open(hal::Endpoint{kLoopback, 0});
   return probe.local().port;
 }
+
+// A free port other than `a` and `b` (a robot's new source port after a restart).
+std::uint16_t free_udp_port_except(std::uint16_t a, std::uint16_t b) {
+  std::uint16_t p = free_udp_port();
+  while (p == a || p == b) p = free_udp_port();
+  return p;
+}
+
+// beltforced for the robot at 127.0.0.1, serving RSI on 127.0.0.1:port, with the test's parameter
+// record, no watchdog and a 50 ms sensor timeout; `extra` appended.
+std::vector<std::string> daemon_args(const std::string& ifname, std::uint16_t port, const std::string& params,
+                                     std::vector<std::string> extra) {
+  std::vector<std::string> a{std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1",
+                             "--rsi-bind", "127.0.0.1:" + std::to_string(port), "--watchdog", "none",
+                             "--param-file", params, "--sensor-timeout-ms", "50"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
 }  // namespace
 
 TEST_GROUP(BeltforcedOverVcan) {
@@ -101,9 +119,7 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
   const std::uint16_t port = free_udp_port();
   const std::string params = "/tmp/bf_vcan_params_" + std::to_string(getpid()) + ".bin";
   write_vm_params(params);
-  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
-           "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", params, "--sensor-timeout-ms", "50",
-           "--approach-on-start", "yes"});  // real-time set-up where permitted (root in the VM)
+  Child d(daemon_args(ifname, port, params, {"--approach-on-start", "yes"}));  // real-time set-up where permitted (root in the VM)
   std::string line, log;
   CHECK_TEXT(d.wait_for("parameters from", 5000, line, log), log.c_str());  // our record was taken
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
@@ -262,9 +278,7 @@ std::string two_sessions(const std::string& ifname, bool new_port, const char* l
   const std::uint16_t port = free_udp_port();
   const std::string params = "/tmp/bf_vcan_params_2s_" + std::to_string(getpid()) + ".bin";
   write_vm_params(params);
-  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
-           "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", params,
-           "--sensor-timeout-ms", "50"});
+  Child d(daemon_args(ifname, port, params, {"--no-realtime"}));
   std::string line, log;
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
   std::uint64_t sent = 0;
@@ -277,10 +291,8 @@ std::string two_sessions(const std::string& ifname, bool new_port, const char* l
     emu::UdpRunOptions uo;
     uo.sensor = hal::Endpoint{kLoopback, port};
     if (new_port) {
-      std::uint16_t robot_port = free_udp_port();
-      while (robot_port == last_robot_port || robot_port == port) robot_port = free_udp_port();
-      last_robot_port = robot_port;
-      uo.bind = hal::Endpoint{kLoopback, robot_port};
+      last_robot_port = free_udp_port_except(last_robot_port, port);
+      uo.bind = hal::Endpoint{kLoopback, last_robot_port};
     }
     uo.cycles = 25;
     const emu::RobotSummary sum = emu::run_udp(robot, uo);
@@ -331,9 +343,7 @@ TEST(BeltforcedOverVcan, RestartWhileApproachingHoldsAndStopsTheRobot) {
   const std::uint16_t port = free_udp_port();
   const std::string params = "/tmp/bf_vcan_params_rs_" + std::to_string(getpid()) + ".bin";
   write_vm_params(params);
-  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
-           "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", params,
-           "--sensor-timeout-ms", "50", "--approach-on-start", "yes"});
+  Child d(daemon_args(ifname, port, params, {"--no-realtime", "--approach-on-start", "yes"}));
   std::string line, log;
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
@@ -345,9 +355,7 @@ TEST(BeltforcedOverVcan, RestartWhileApproachingHoldsAndStopsTheRobot) {
     emu::RobotEmulator robot(rc);
     emu::UdpRunOptions uo;
     uo.sensor = hal::Endpoint{kLoopback, port};
-    std::uint16_t p = free_udp_port();
-    while (p == robot_port || p == port) p = free_udp_port();
-    robot_port = p;
+    robot_port = free_udp_port_except(robot_port, port);
     uo.bind = hal::Endpoint{kLoopback, robot_port};
     uo.cycles = 25;  // 0.1 s of approach (0.02 mm per cycle, no contact)
     sum[session] = emu::run_udp(robot, uo);
