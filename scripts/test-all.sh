@@ -23,6 +23,7 @@ preset() {  # configure, build and (unless no tests) test one preset
   cmake --preset "$1" >/dev/null && cmake --build --preset "$1" -j "$JOBS" && { [ "${2:-}" = build-only ] || ctest --preset "$1"; }
 }
 
+mkdir -p build && touch build/.test-all-start
 bash scripts/setup.sh || { echo "setup failed"; echo "steps: 0 passed, 1 failed"; exit 1; }
 step "host build + tests" preset host
 step "sanitize build + tests (ASan, UBSan)" preset sanitize
@@ -39,5 +40,8 @@ step "x86 instructions per controller step (release, callgrind, <= 1000)" releas
 [ -x boards/nucleo-h743zi/build-image.sh ] && step "nucleo-h743zi image + size report" boards/nucleo-h743zi/build-image.sh
 
 [ $failed -eq 0 ] || echo "failed steps: ${failed_names[*]}"
+# the guest consoles (and dmesg) of failed or timed-out VM runs, kept by tests/vm/vcan-run.sh
+kept=$(find build/vm-logs -newer build/.test-all-start -type f 2>/dev/null | sort)
+[ -z "$kept" ] || { echo "VM logs of failed runs:"; printf '  %s\n' $kept; }
 echo "steps: $passed passed, $failed failed"
 [ $failed -eq 0 ]

@@ -14,7 +14,7 @@ set_tests_properties(firmware_tests PROPERTIES LABELS "unit")
 
 file(GLOB_RECURSE BF_HOST_TESTS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/hal/*_test.cpp ${PROJECT_SOURCE_DIR}/host-tools/*_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/host/*_test.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/host/*_test.cpp ${PROJECT_SOURCE_DIR}/boards/linux-rt/*_test.cpp)
 add_executable(host_tests ${CMAKE_CURRENT_SOURCE_DIR}/cpputest_main.cpp ${BF_HOST_TESTS})
 target_link_libraries(host_tests PRIVATE bf_host PkgConfig::CPPUTEST)
 target_compile_definitions(host_tests PRIVATE BF_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"

@@ -3,7 +3,6 @@
 #include <signal.h>
 #include <sys/epoll.h>
 #include <sys/signalfd.h>
-#include <sys/timerfd.h>
 #include <unistd.h>
 
 #include <array>
@@ -21,6 +20,8 @@ namespace {
 // correction), so it can be generous: a jittery network or a 12 ms cycle must not lose the
 // final zero reply. Well inside the unit's TimeoutStopSec.
 constexpr std::uint64_t kStopGraceNs = 250'000'000;
+// At most this many datagrams per wake-up (a robot sends one per cycle).
+constexpr int kMaxDatagramsPerWake = 8;
 
 const char* fault_name(Fault f) {
   const FaultInfo* i = fault_info(f);
@@ -41,7 +42,7 @@ Daemon::Daemon(const Options& o)
       stats_(4000, 2000) {}
 
 Daemon::~Daemon() {
-  for (int fd : {epoll_fd_, timer_fd_, signal_fd_})
+  for (int fd : {epoll_fd_, signal_fd_})
     if (fd >= 0) ::close(fd);
 }
 
@@ -134,15 +135,8 @@ bool Daemon::start() {
     std::fprintf(stderr, "beltforced: signalfd: %s\n", std::strerror(errno));
     return false;
   }
-  timer_fd_ = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-  const long period = static_cast<long>(ati_cfg_.poll_period_ns);
-  const itimerspec its{{0, period}, {0, period}};
-  if (timer_fd_ < 0 || timerfd_settime(timer_fd_, 0, &its, nullptr) < 0) {
-    std::fprintf(stderr, "beltforced: timerfd: %s\n", std::strerror(errno));
-    return false;
-  }
   epoll_fd_ = epoll_create1(EPOLL_CLOEXEC);
-  for (int fd : {can_.fd(), udp_.fd(), timer_fd_, signal_fd_}) {
+  for (int fd : {can_.fd(), udp_.fd(), signal_fd_}) {
     epoll_event ev{};
     ev.events = EPOLLIN;
     ev.data.fd = fd;
@@ -162,6 +156,7 @@ bool Daemon::start() {
                  static_cast<unsigned>(Fault::WatchdogReset));
   }
   const std::uint64_t now = clock_.now_ns();
+  tick_ = TickSchedule(ati_cfg_.poll_period_ns, now);
   ati_->start(now);
   if (opt_.stats_interval_s) next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
   std::printf("beltforced: serving RSI on %s:%u for robot %s, sensor on %s base 0x%02x, CANopen node 0x%02x, cycle %u us\n",
@@ -174,10 +169,14 @@ bool Daemon::start() {
 int Daemon::run() {
   std::array<epoll_event, 8> evs{};
   while (!done_) {
-    const int n = epoll_wait(epoll_fd_, evs.data(), static_cast<int>(evs.size()), 100);
+    // Sleep until the next tick or an event (tick_schedule.hpp: a hard hrtimer for a SCHED_FIFO
+    // task on PREEMPT_RT, where a timerfd would wait for the softirq thread).
+    const std::uint64_t wait = tick_.wait_ns(clock_.now_ns());
+    const timespec ts{static_cast<time_t>(wait / 1'000'000'000u), static_cast<long>(wait % 1'000'000'000u)};
+    const int n = epoll_pwait2(epoll_fd_, evs.data(), static_cast<int>(evs.size()), &ts, nullptr);
     if (n < 0) {
       if (errno == EINTR) continue;
-      std::fprintf(stderr, "beltforced: epoll_wait: %s\n", std::strerror(errno));
+      std::fprintf(stderr, "beltforced: epoll_pwait2: %s\n", std::strerror(errno));
       return 1;
     }
     const std::uint64_t now = clock_.now_ns();
@@ -185,16 +184,11 @@ int Daemon::run() {
       const int fd = evs[static_cast<std::size_t>(i)].data.fd;
       if (fd == udp_.fd()) on_rsi(now);
       else if (fd == can_.fd()) pump_can(now);
-      else if (fd == timer_fd_) {
-        std::uint64_t ticks = 0;
-        while (::read(timer_fd_, &ticks, sizeof ticks) > 0) {
-        }
-        on_timer(now);
-      } else if (fd == signal_fd_) {
-        on_signals();
-      }
+      else if (fd == signal_fd_) on_signals();
     }
-    if (n == 0) on_timer(now);
+    // The tick runs when due, whatever woke the loop: a stream of CAN frames or robot packets
+    // cannot starve the sensor polling, the node's timers or the watchdog kick.
+    if (const std::uint64_t t = clock_.now_ns(); tick_.due(t)) on_timer(t);
     if (stopping_ && clock_.now_ns() >= stop_deadline_ns_) done_ = true;  // the robot was silent
   }
   watchdog_.stop();
@@ -250,6 +244,15 @@ void Daemon::on_timer(std::uint64_t now) {
       gap_cycles_reported_ = missing;
     }
   }
+  // A fault latched between packets (the sensor driver's, a CAN fault) takes the cell to FAULT
+  // now, not at the next robot packet: the PLC sees it and can reset it before RSI starts.
+  app::react_to_latch(cell_);
+  if (cell_.faults.latched() != last_latched_) {  // said once, when it latches (and when it clears)
+    last_latched_ = cell_.faults.latched();
+    std::printf("beltforced: %s fault %u %s (state %u)\n", last_latched_ == Fault::None ? "cleared" : "latched",
+                static_cast<unsigned>(last_latched_), fault_name(last_latched_), static_cast<unsigned>(cell_.sm.state));
+    std::fflush(stdout);
+  }
   // The watchdog proves the loop runs; a latched fault does not stop the kicks (the cell's own
   // reaction handles it), a stuck loop does.
   watchdog_.kick();
@@ -260,7 +263,9 @@ void Daemon::on_timer(std::uint64_t now) {
 }
 
 void Daemon::on_rsi(std::uint64_t t_wake) {
-  for (;;) {
+  // Bounded per wake-up (epoll is level-triggered: what is left wakes the loop again), so a flood
+  // of datagrams cannot keep the loop from its tick.
+  for (int k = 0; k < kMaxDatagramsPerWake; ++k) {
     // The link tells a new RSI session (firmware/rsi/rsi_session.hpp: silence, a new source port,
     // an IPOC that went back or jumped) and restarts itself, so old RSI's greeting is taken.
     const rsi::PollResult r = link_->poll(t_wake);
@@ -337,6 +342,8 @@ void Daemon::print_status() const {
   const auto& as = ati_->stats();
   const hal::CanStatus cs = can_.status();
   std::printf("%s", stats_.report().c_str());
+  std::printf("tick: period_us=%llu ticks=%llu missed=%llu\n", static_cast<unsigned long long>(tick_.period_ns() / 1000u),
+              static_cast<unsigned long long>(tick_.ticks()), static_cast<unsigned long long>(tick_.missed()));
   std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u "
               "missing_ipoc=%u out_of_range=%u greetings=%u\n",
               lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors, lc.missing_ipoc,

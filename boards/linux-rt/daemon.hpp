@@ -2,8 +2,8 @@
 //   the SocketCAN port (shared bus)       -> each frame to the CANopen parameter node (NMT, SDO:
 //                                            parameters, commands, store) or else the ATI driver
 //   the RSI UDP socket                    -> one cell step per robot packet, reply at once
-//   a timerfd at the sensor poll period   -> driver requests and timeouts, node timers (heartbeat,
-//                                            telemetry TPDOs, EMCY), RSI gap check, watchdog
+//   the tick at the sensor poll period    -> driver requests and timeouts, node timers (heartbeat,
+//     (epoll timeout, tick_schedule.hpp)     telemetry TPDOs, EMCY), RSI gap check, watchdog
 //   a signalfd                            -> SIGTERM/SIGINT safe stop, SIGUSR1 statistics
 // Nothing on this path allocates after start-up (ports, driver, link and cell are fixed size).
 //
@@ -18,6 +18,7 @@
 
 #include "boards/linux-rt/loop_stats.hpp"
 #include "boards/linux-rt/options.hpp"
+#include "boards/linux-rt/tick_schedule.hpp"
 #include "firmware/app/cell_loop.hpp"
 #include "firmware/params/param_node.hpp"
 #include "firmware/params/param_set.hpp"
@@ -94,7 +95,9 @@ class Daemon {
   std::uint32_t gap_cycles_reported_ = 0;
   bool stopping_ = false, done_ = false;
   std::uint64_t stop_deadline_ns_ = 0;
-  int epoll_fd_ = -1, timer_fd_ = -1, signal_fd_ = -1;
+  TickSchedule tick_{};
+  Fault last_latched_ = Fault::None;
+  int epoll_fd_ = -1, signal_fd_ = -1;
 };
 
 }  // namespace bf::linuxrt

@@ -1,4 +1,6 @@
 // beltforced: the force-control coprocessor as a Linux (PREEMPT_RT) daemon. See docs/linux-rt.md.
+#include <unistd.h>
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -30,5 +32,11 @@ int main(int argc, char** argv) {
   std::printf("beltforced: %s\n", rt.summary().c_str());
   static Daemon daemon(opt);  // large (driver, link buffers): static storage, not the stack
   if (!daemon.start()) return 1;
+  if (!opt.test_hang.empty()) {  // test only (options.hpp)
+    std::printf("beltforced: test-hang: %s (test only)\n", opt.test_hang == "spin" ? "spinning" : "not serving");
+    std::fflush(stdout);
+    for (volatile bool forever = true; forever;)
+      if (opt.test_hang == "stop") pause();
+  }
   return daemon.run();
 }

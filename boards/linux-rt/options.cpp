@@ -101,6 +101,9 @@ ParseResult apply(const std::string& key, const std::string& value, const std::s
   } else if (key == "approach-on-start") {
     if (value != "yes" && value != "no") return fail(origin, key, value, "expected yes or no");
     o.approach_on_start = value == "yes";
+  } else if (key == "test-hang") {
+    if (value != "spin" && value != "stop") return fail(origin, key, value, "expected spin or stop (test only)");
+    o.test_hang = value;
   } else {
     if (origin == "--") return {false, "unknown option --" + key + " (see beltforced --help)"};
     return {false, origin + "unknown setting '" + key + "' (see beltforced --help)"};
@@ -209,6 +212,8 @@ dual fuzzy PID contact-force control. Every option can also be given in a config
   --stop-robot-on-exit yes|no  last reply on SIGTERM/SIGINT carries <Stop>1</Stop> (default yes)
   --approach-on-start yes|no  enable and approach the belt when an RSI session starts, without a
                              PLC command (commissioning and tests; default no)
+  --test-hang spin|stop      test only: after start-up busy-loop at the daemon's priority (spin) or
+                             stop serving (stop), for the test harness's own timeouts
   --help, --version
 
 Signals: SIGTERM/SIGINT stop safely (zero correction on the next packet, then exit 0); SIGUSR1 prints the loop

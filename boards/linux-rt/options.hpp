@@ -32,6 +32,9 @@ struct Options {
   std::uint32_t stats_interval_s = 0;      // 0: statistics only on SIGUSR1
   bool stop_robot_on_exit = true;          // the last reply carries <Stop>1</Stop>
   bool approach_on_start = false;          // commissioning/test aid: Enable + Approach at each RSI session start
+  // Test only (tests/vcan: the harness's own timeout): after start-up, "spin" busy-loops at the
+  // daemon's priority (a stuck real-time loop), "stop" stops serving; "" = serve.
+  std::string test_hang;
   bool help = false;
   bool version = false;
 };

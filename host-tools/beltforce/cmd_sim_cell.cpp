@@ -37,8 +37,10 @@ const char* kUsage =
     "  --can IFACE       the CAN interface beltforced and the sensor emulator share (default vcan0)\n"
     "  --beltforced PATH the daemon (default: beltforced next to this beltforce binary)\n"
     "  --relaxed-limits  widen beltforced's time limits for an emulated machine (the TCG VM)\n"
-    "  --rt-priority N   SCHED_FIFO priority of robot and beltforced, sensor N+10, where permitted\n"
-    "                    (default 80; 0: none)\n"
+    "  --rt-priority N   SCHED_FIFO priority of beltforced where permitted (default 30: below the\n"
+    "                    emulators, which stand for separate hardware; 0: none)\n"
+    "  --emulator-priority N  SCHED_FIFO priority of the robot and sensor emulators where permitted\n"
+    "                    (default 40: below the kernel's interrupt threads, FIFO 50 on PREEMPT_RT; 0: none)\n"
     "  No CAN here (exit 3)? Run it in the VM of tests/vm (docs/vcan-vm.md):\n"
     "    tests/vm/vcan-run.sh -- build/host/bin/beltforce sim cell --realtime --can vcan0 --relaxed-limits \\\n"
     "        --scenario host-tools/scenarios/realtime-short.scn --out out/cell-rt\n"
@@ -94,6 +96,15 @@ int run_sim_cell(const bf::cli::Args& args) {
         return 2;
       }
       rt.rt_priority = static_cast<int>(p);
+    } else if (a == "--emulator-priority") {
+      const std::string v = next();
+      char* end = nullptr;
+      const long p = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || p < 0 || p > 49) {
+        std::fprintf(stderr, "beltforce sim cell: --emulator-priority '%s': expected 0..49 (below the interrupt threads)\n", v.c_str());
+        return 2;
+      }
+      rt.emulator_priority = static_cast<int>(p);
     }
     else {
       std::fprintf(stderr, "beltforce sim cell: unknown argument '%s'\n%s", a.c_str(), kUsage);

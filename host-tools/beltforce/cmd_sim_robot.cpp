@@ -52,7 +52,7 @@ int run_sim_robot(const bf::cli::Args& args) {
   bf::emu::RobotEmulatorConfig cfg;
   bf::emu::UdpRunOptions udp;
   udp.record_latency = true;
-  udp.realtime_priority = true;  // the robot's timing is not the host's: SCHED_FIFO when permitted
+  udp.fifo_priority = 80;  // the robot's timing is not the host's: SCHED_FIFO when permitted (a robot for another machine)
   bool lockstep = false, loopback = false;
   double korr_z = 0.0;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -86,7 +86,7 @@ int run_sim_robot(const bf::cli::Args& args) {
     else if (a == "--sen-type") cfg.sen_type = next();
     else if (a == "--no-holdon") cfg.holdon = false;
     else if (a == "--old-rsi") cfg.old_rsi_greeting = true;
-    else if (a == "--no-rt") udp.realtime_priority = false;
+    else if (a == "--no-rt") udp.fifo_priority = 0;
     else if (a == "--lockstep") lockstep = true;
     else if (a == "--loopback") loopback = true;
     else if (a == "--korr-z") korr_z = std::stod(next());
@@ -109,7 +109,7 @@ int run_sim_robot(const bf::cli::Args& args) {
     if (!rc.link.sen_type.set(cfg.sen_type)) throw std::invalid_argument("--sen-type: letters, digits, '_' and '-' only");
     rc.link.robot = bf::hal::Endpoint{udp.bind.ipv4, 0};
     rc.request.z = bf::fx::q16::from_double(korr_z);
-    rc.rt_priority = udp.realtime_priority ? 80 : 0;
+    rc.rt_priority = udp.fifo_priority;
     bf::emu::UdpRsiResponder fw(rc, bf::hal::Endpoint{0x7F000001, 0});
     udp.sensor = fw.local();
     std::printf("robot emulator -> firmware RsiLink on 127.0.0.1:%u, cycle %.0f ms, %llu cycles\n", udp.sensor.port,

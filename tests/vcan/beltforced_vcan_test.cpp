@@ -132,7 +132,7 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
   uo.sensor = hal::Endpoint{kLoopback, port};
   uo.cycles = 150;  // 0.6 s of approach (0.02 mm per cycle: 3 mm, inside POSCORR)
   uo.record_latency = true;
-  uo.realtime_priority = true;  // SCHED_FIFO where permitted
+  uo.fifo_priority = emu::kEmulatorFifoPriority;  // SCHED_FIFO where permitted, below the kernel's interrupt threads
   const emu::RobotSummary sum = emu::run_udp(robot, uo);
   const auto& c = sum.counters;
   std::printf("\n  beltforced over vcan: robot stop %s, %llu cycles, %llu replies ok, %llu late, RTT p50 %.0f us p99 %.0f us\n",

@@ -1,6 +1,14 @@
 // Shared helpers of the vcan suites: the interface under test (BF_VCAN_IF, default vcan0; a
 // missing interface fails the test loudly, it is never skipped), a raw injector socket that can
-// write anything (error frames included), and a child process with a readable stdout (can-utils).
+// write anything (error frames included), and a child process with a readable stdout (can-utils,
+// beltforced, the beltforce CLI).
+//
+// No wait without a bound: every Child has a deadline (well below the VM's timeout). A guard
+// thread at the top SCHED_FIFO priority (where permitted) enforces it even when the child's tree
+// hogs the CPU at a real-time priority (on a one-CPU PREEMPT_RT guest nothing below it would run,
+// the test's own timeouts included): on expiry it drops the tree to SCHED_OTHER, asks every
+// beltforced in it for its statistics (SIGUSR1), then kills the tree. The test then fails with
+// what it was waiting for, the child's last output and those statistics (timeout_report()).
 #pragma once
 
 #include <fcntl.h>
@@ -13,11 +21,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <dirent.h>
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
+#include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CppUTest/TestHarness.h>
@@ -39,19 +56,29 @@ class RawInjector {
   int fd_ = -1;
 };
 
-// fork/exec with stdout+stderr on a pipe; killed (SIGTERM) on destruction.
+// fork/exec with stdout+stderr on a pipe, in a process group of its own; killed (SIGTERM, then
+// SIGKILL) on destruction; killed by its guard at the deadline.
 class Child {
  public:
-  explicit Child(const std::vector<std::string>& argv);
+  static constexpr int kDefaultDeadlineMs = 120000;
+  explicit Child(const std::vector<std::string>& argv, int deadline_ms = kDefaultDeadlineMs);
   ~Child();
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
   bool started() const { return pid_ > 0; }
+  // What the test waits for now: named in the timeout report.
+  void waiting_for(const std::string& what) { what_ = what; }
   // Next complete output line, waiting up to timeout_ms; false on timeout or EOF.
   bool read_line(std::string& line, int timeout_ms);
-  int wait();  // exit status (or -1)
+  int wait();  // exit status (or -1); bounded by the deadline
   bool signal(int sig) const { return pid_ > 0 && kill(pid_, sig) == 0; }
+  bool timed_out() const { return timed_out_.load(); }
+  // "<argv0> did not finish within N s while the test waited for <what>" + last output lines.
+  std::string timeout_report();
   // Reads lines until one contains `needle` (kept in `line`); false on timeout/EOF. Every line
   // read is appended to `log` for failure messages.
   bool wait_for(const std::string& needle, int timeout_ms, std::string& line, std::string& log) {
+    waiting_for("a line with '" + needle + "'");
     const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
     for (;;) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()).count();
@@ -62,12 +89,23 @@ class Child {
   }
 
  private:
+  void guard(int deadline_ms);
   int pid_ = -1, fd_ = -1;
-  std::string buf_;
+  std::string buf_, argv0_, what_ = "its exit";
+  std::deque<std::string> last_;  // the last output lines read
+  int deadline_ms_ = 0;
+  std::atomic<bool> exited_{false}, timed_out_{false};
+  std::thread guard_;
 };
 
-// Runs a shell command, returns its exit status.
-int run(const std::string& cmd);
+// The processes below `root` (its children, theirs, ...), from /proc.
+std::vector<int> descendants(int root);
+// Every thread of `pid` to SCHED_OTHER (a real-time hog must not keep the test from running).
+void demote(int pid);
+
+// Runs a shell command (a Child of /bin/sh, bounded by timeout_ms), returns its exit status; 124
+// and a message on stderr when it had to be killed.
+int run(const std::string& cmd, int timeout_ms = 20000);
 
 // ---- implementation (header-only: the vcan_tests target globs *_test.cpp only) ----
 
@@ -99,11 +137,14 @@ inline RawInjector::~RawInjector() {
 }
 inline bool RawInjector::write(const can_frame& f) { return ::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f); }
 
-inline Child::Child(const std::vector<std::string>& argv) {
+inline Child::Child(const std::vector<std::string>& argv, int deadline_ms) : argv0_(argv.empty() ? "" : argv[0]), deadline_ms_(deadline_ms) {
   int p[2];
   if (pipe2(p, O_CLOEXEC) < 0) return;
   pid_ = fork();
   if (pid_ == 0) {
+    setpgid(0, 0);  // its own group: the guard kills the whole tree
+    sched_param sp{};
+    sched_setscheduler(0, SCHED_OTHER, &sp);  // the child sets its own priority, never inherits the guard's
     dup2(p[1], 1);
     dup2(p[1], 2);
     std::vector<char*> args;
@@ -114,13 +155,55 @@ inline Child::Child(const std::vector<std::string>& argv) {
   }
   ::close(p[1]);
   fd_ = p[0];
+  if (pid_ > 0) {
+    setpgid(pid_, pid_);
+    guard_ = std::thread([this, deadline_ms] { guard(deadline_ms); });
+  }
+}
+
+inline void Child::guard(int deadline_ms) {
+  sched_param sp{};
+  sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
+  (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // not permitted on a desk: fine there
+  // clock_nanosleep: a hard hrtimer for a SCHED_FIFO thread, so it fires under any real-time load
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  const long long end_ns = t.tv_sec * 1000000000LL + t.tv_nsec + deadline_ms * 1000000LL;
+  for (;;) {
+    if (exited_.load()) return;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    if (t.tv_sec * 1000000000LL + t.tv_nsec >= end_ns) break;
+    const timespec step{0, 20000000};
+    clock_nanosleep(CLOCK_MONOTONIC, 0, &step, nullptr);
+  }
+  std::vector<int> tree = descendants(pid_);
+  tree.insert(tree.begin(), pid_);
+  for (int p : tree) demote(p);
+  for (int p : tree) {
+    std::ifstream comm("/proc/" + std::to_string(p) + "/comm");
+    std::string name;
+    if (std::getline(comm, name) && name == "beltforced") kill(p, SIGUSR1);  // its statistics
+  }
+  const timespec grace{0, 500000000};
+  clock_nanosleep(CLOCK_MONOTONIC, 0, &grace, nullptr);
+  timed_out_ = true;
+  for (int p : tree) kill(p, SIGKILL);
+  kill(-pid_, SIGKILL);
 }
 
 inline Child::~Child() {
   if (pid_ > 0) {
+    kill(-pid_, SIGTERM);
     kill(pid_, SIGTERM);
+    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) {
+      const timespec t{0, 20000000};
+      nanosleep(&t, nullptr);
+    }
+    kill(-pid_, SIGKILL);
     wait();
   }
+  exited_ = true;
+  if (guard_.joinable()) guard_.join();
   if (fd_ >= 0) ::close(fd_);
 }
 
@@ -131,10 +214,12 @@ inline bool Child::read_line(std::string& line, int timeout_ms) {
     if (nl != std::string::npos) {
       line = buf_.substr(0, nl);
       buf_.erase(0, nl + 1);
+      last_.push_back(line);
+      if (last_.size() > 40) last_.pop_front();
       return true;
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0) return false;
+    if (left <= 0 || fd_ < 0) return false;
     pollfd pf{fd_, POLLIN, 0};
     if (poll(&pf, 1, static_cast<int>(left)) <= 0) return false;
     char tmp[512];
@@ -147,14 +232,70 @@ inline bool Child::read_line(std::string& line, int timeout_ms) {
 inline int Child::wait() {
   if (pid_ <= 0) return -1;
   int st = 0;
-  const int r = waitpid(pid_, &st, 0);
+  const int r = waitpid(pid_, &st, 0);  // bounded: the guard kills the child at its deadline
   pid_ = -1;
+  exited_ = true;
   return r < 0 ? -1 : (WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
 }
 
-inline int run(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+inline std::string Child::timeout_report() {
+  std::string line;
+  while (read_line(line, 200)) {
+  }  // what the child printed until it was killed (beltforced's statistics among it)
+  std::string r = argv0_ + " did not finish within " + std::to_string(deadline_ms_ / 1000) + " s while the test waited for " + what_ +
+                  (timed_out() ? " (killed by the test's guard)" : " (not killed: still within its deadline)") + "; last output:\n";
+  for (const auto& l : last_) r += "  | " + l + "\n";
+  if (!buf_.empty()) r += "  | " + buf_ + "\n";
+  return r;
+}
+
+inline std::vector<int> descendants(int root) {
+  std::vector<std::pair<int, int>> procs;  // (pid, ppid)
+  if (DIR* d = opendir("/proc")) {
+    while (const dirent* e = readdir(d)) {
+      const int pid = std::atoi(e->d_name);
+      if (pid <= 0) continue;
+      std::ifstream st("/proc/" + std::to_string(pid) + "/stat");
+      std::string text;
+      std::getline(st, text);
+      const auto rp = text.rfind(')');
+      if (rp == std::string::npos) continue;
+      char state = 0;
+      int ppid = 0;
+      if (std::sscanf(text.c_str() + rp + 1, " %c %d", &state, &ppid) == 2) procs.emplace_back(pid, ppid);
+    }
+    closedir(d);
+  }
+  std::vector<int> out{root};
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (const auto& [pid, ppid] : procs)
+      if (ppid == out[i]) out.push_back(pid);
+  out.erase(out.begin());
+  return out;
+}
+
+inline void demote(int pid) {
+  if (DIR* d = opendir(("/proc/" + std::to_string(pid) + "/task").c_str())) {
+    while (const dirent* e = readdir(d)) {
+      const int tid = std::atoi(e->d_name);
+      sched_param sp{};
+      if (tid > 0) sched_setscheduler(tid, SCHED_OTHER, &sp);
+    }
+    closedir(d);
+  }
+}
+
+inline int run(const std::string& cmd, int timeout_ms) {
+  Child c({"/bin/sh", "-c", cmd}, timeout_ms);
+  c.waiting_for("'" + cmd + "'");
+  std::string line, out;
+  while (c.read_line(line, timeout_ms)) std::fprintf(stdout, "%s\n", line.c_str());
+  const int rc = c.wait();
+  if (c.timed_out()) {
+    std::fprintf(stderr, "%s", c.timeout_report().c_str());
+    return 124;
+  }
+  return rc;
 }
 
 }  // namespace bf::vcan_test

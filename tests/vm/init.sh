@@ -26,6 +26,10 @@ for i in vcan0 vcan1; do
   ip link set up $i || report 92
 done
 echo "vcan0 vcan1 up at guest uptime $(cut -d' ' -f1 /proc/uptime) s"
+# The kernel's warnings on the console from here on (RT throttling, hung tasks: the console is
+# kept when a run fails), and hung tasks reported after 30 s instead of 120.
+dmesg -n 5 2>/dev/null
+[ -w /proc/sys/kernel/hung_task_timeout_secs ] && echo 30 > /proc/sys/kernel/hung_task_timeout_secs
 
 O=trans=virtio,version=9p2000.L,msize=262144
 mkdir -p /newroot /ctl
@@ -43,5 +47,6 @@ echo "host root + $WORK mounted at guest uptime $(cut -d' ' -f1 /proc/uptime) s"
 chroot /newroot /usr/bin/env -i HOME=/root TERM=dumb PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin \
   /bin/bash /run/ctl/cmd.sh   # bash: vcan-run.sh quotes with printf %q
 rc=$?
+dmesg > /ctl/dmesg.txt 2>/dev/null   # beside the console when the run failed (vcan-run.sh)
 sync; umount "/newroot$WORK"
 report $rc

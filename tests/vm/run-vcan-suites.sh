@@ -3,19 +3,23 @@
 # Runs every ctest test labelled "vcan" (real SocketCAN) plus the vcan and RSI latency benchmarks, in one VM
 # for the given Debian kernel flavour. When this host already has a vcan0 (CONFIG_CAN_VCAN), the
 # same suites run directly, without a VM.
-# env: BF_BUILD_DIR (default build/host; configured with the host preset and built when needed),
+# The binaries are the release build (-O2), the product as shipped: in a one-CPU TCG guest a -O0
+# beltforced and its -O0 emulators need most of the CPU, so the real-time tests would measure the
+# emulator. Each step in the guest is bounded by vm_guard (tests/vm/vm_guard.cpp), well inside the
+# VM's own timeout, so a hang fails that step with what ran, not the VM with nothing.
+# env: BF_BUILD_DIR (default build/release; configured with the release preset and built when needed),
 #      BF_BENCH_FRAMES (vcan_latency_bench, 10000), BF_RSI_PACKETS (rsi_latency through beltforced,
 #      10000; 0 = skip), VCANVM_* (see vcan-run.sh).
 set -uo pipefail
 FLAVOUR=${1:-amd64}
 cd "$(dirname "$0")/../.."
-BUILD=${BF_BUILD_DIR:-build/host}
+BUILD=${BF_BUILD_DIR:-build/release}
 t0=$(date +%s.%N)
 if [ ! -f "$BUILD/CMakeCache.txt" ]; then
-  cmake --preset host -B "$BUILD" >/dev/null || { echo "run-vcan-suites: configure failed" >&2; exit 1; }
+  cmake --preset release -B "$BUILD" >/dev/null || { echo "run-vcan-suites: configure failed" >&2; exit 1; }
 fi
 # only what the vcan label runs: an unrelated broken target must not hide the SocketCAN results
-cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_bench beltforced beltforce rsi_latency ||
+cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_bench beltforced beltforce rsi_latency vm_guard ||
   { echo "run-vcan-suites: build failed" >&2; exit 1; }
 [ -x "$BUILD/bin/vcan_tests" ] || { echo "run-vcan-suites: $BUILD/bin/vcan_tests missing" >&2; exit 1; }
 
@@ -23,10 +27,11 @@ cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_b
 # the vcan frame latency, and the RSI reply latency through beltforced next to a bare UDP echo
 # (issue 5; ${BF_RSI_PACKETS:-10000} packets per path and phase at 4 ms: about 40 s per phase, idle + loaded,
 # more when the emulated robot slips; BF_RSI_PACKETS=0 skips it)
-GUEST="echo \"guest: \$(uname -a)\"; ctest --test-dir $BUILD -L vcan --output-on-failure || exit \$?; \
-if [ -x $BUILD/bin/vcan_latency_bench ]; then $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi; \
+G=$BUILD/bin/vm_guard
+GUEST="echo \"guest: \$(uname -a)\"; $G 420 'vcan suites (ctest -L vcan)' -- ctest --test-dir $BUILD -L vcan --output-on-failure --timeout 400 || exit \$?; \
+if [ -x $BUILD/bin/vcan_latency_bench ]; then $G 90 vcan_latency_bench -- $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi; \
 if [ ${BF_RSI_PACKETS:-10000} -gt 0 ] && [ -x $BUILD/bin/rsi_latency ]; then \
-  $BUILD/bin/rsi_latency --beltforced $BUILD/bin/beltforced --can vcan0 --packets ${BF_RSI_PACKETS:-10000} || \
+  $G 300 rsi_latency -- $BUILD/bin/rsi_latency --beltforced $BUILD/bin/beltforced --can vcan0 --packets ${BF_RSI_PACKETS:-10000} || \
   echo \"run-vcan-suites: rsi_latency failed (figure only, not gating)\"; fi"
 
 if ip link show vcan0 >/dev/null 2>&1; then
@@ -35,7 +40,7 @@ if ip link show vcan0 >/dev/null 2>&1; then
 else
   tests/vm/setup.sh "$FLAVOUR" || { echo "run-vcan-suites: VM set-up failed" >&2; exit 1; }
   t1=$(date +%s.%N)
-  VCANVM_FLAVOUR=$FLAVOUR VCANVM_TIMEOUT=${VCANVM_TIMEOUT:-600} tests/vm/vcan-run.sh -- sh -c "$GUEST"; rc=$?
+  VCANVM_FLAVOUR=$FLAVOUR VCANVM_TIMEOUT=${VCANVM_TIMEOUT:-900} tests/vm/vcan-run.sh -- sh -c "$GUEST"; rc=$?
   t2=$(date +%s.%N)
   awk -v f="$FLAVOUR" -v a="$t0" -v b="$t1" -v c="$t2" -v rc="$rc" 'BEGIN {
     printf "run-vcan-suites: %s VM boot + tests + power-off %.1f s (set-up and build %.1f s), rc=%d\n", f, c - b, b - a, rc }'

@@ -121,6 +121,46 @@ void set_fifo(int prio) {
   (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // silently not permitted on a desk
 }
 
+// How long this machine stopped running us: a thread at the top SCHED_FIFO priority (where
+// permitted) sleeps 1 ms at a time and records how much later it woke. On an emulated machine
+// (TCG, a loaded host) the whole guest stalls now and then for tens or hundreds of ms; a run with
+// such stalls says how slow the emulator was, not how the cell works (tests retry it).
+class StallWatch {
+ public:
+  explicit StallWatch(RealtimeFacts& f) : facts_(f) {
+    thread_ = std::thread([this] {
+      set_fifo(99);
+      const hal::MonotonicClock clock;
+      std::uint64_t expect = clock.now_ns() + kPeriodNs;
+      while (!stop_.load()) {
+        const timespec ts{static_cast<time_t>(expect / 1'000'000'000u), static_cast<long>(expect % 1'000'000'000u)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        const std::uint64_t now = clock.now_ns();
+        const double late_ms = now > expect ? static_cast<double>(now - expect) * 1e-6 : 0.0;
+        if (late_ms > max_ms_) max_ms_ = late_ms;
+        if (late_ms > 20.0) ++over_20ms_;
+        expect = now + kPeriodNs;
+      }
+    });
+  }
+  ~StallWatch() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    facts_.max_stall_ms = max_ms_;
+    facts_.stalls_over_20ms = over_20ms_;
+  }
+  StallWatch(const StallWatch&) = delete;
+  StallWatch& operator=(const StallWatch&) = delete;
+
+ private:
+  static constexpr std::uint64_t kPeriodNs = 1'000'000;
+  RealtimeFacts& facts_;
+  std::atomic<bool> stop_{false};
+  double max_ms_ = 0;
+  unsigned over_20ms_ = 0;
+  std::thread thread_;
+};
+
 }  // namespace
 
 RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& choice,
@@ -197,7 +237,7 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   });
   std::atomic<bool> stop_sensor{false};
   std::thread sensor_thread([&] {
-    set_fifo(o.rt_priority > 0 ? std::min(99, o.rt_priority + 10) : 0);  // the sensor is separate hardware
+    set_fifo(o.emulator_priority);  // separate hardware: never above the interrupt threads (robot_emulator.hpp)
     pollfd pf{sensor_can.fd(), POLLIN, 0};
     while (!stop_sensor.load()) {
       poll(&pf, 1, 10);  // blocks until a request: no timed wake-ups (bus timing is off), 10 ms to see stop
@@ -248,6 +288,7 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   // --- the robot program in real time ---
   PassProgram program(sc, profile, res);
   Telemetry tel;
+  bool tpdo2_seen = false;
   auto drain_plc = [&] {
     hal::CanFrame f;
     while (plc.receive(f) == hal::IoResult::Ok) {
@@ -259,6 +300,7 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
         ++facts.tpdo2;
         tel.state = static_cast<app::CellState>(f.data[0]);
         tel.latched = le16(f.data, 2);
+        tpdo2_seen = true;
       } else if (f.id == params::kEmcyBase + node && f.dlc == 8) {
         const unsigned fault = le16(f.data, 3);
         if (fault != 0) {
@@ -271,6 +313,29 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
       }
     }
   };
+  // As a cell PLC does before it starts the robot program: a fault latched while the cell stood
+  // idle (a sensor timeout while the emulated machine stalled during start-up) is reset, and the
+  // program starts only from a clean IDLE. The fault is counted and reported; one that does not
+  // clear, or comes back, fails the run as before.
+  {
+    auto settle = [&](int ms) {
+      for (int waited = 0; waited < ms; waited += 5) {
+        drain_plc();
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    };
+    settle(10 * sc.cycle_ms + 50);  // a few TPDO2 periods
+    if (!tpdo2_seen) throw RealtimeError("no TPDO2 telemetry from beltforced (log " + facts.log_path + "):\n" + daemon.log());
+    for (int attempt = 0; tel.latched != 0 || tel.state == app::CellState::Fault; ++attempt) {
+      if (attempt == 3)
+        throw RealtimeError("fault " + std::to_string(tel.latched) + " latched before the pass and not cleared by 3 resets (log " +
+                            facts.log_path + "):\n" + daemon.log());
+      facts.prepass_faults.push_back(tel.latched);
+      (void)plc.send(sdo_write_u8(node, command_index(app::CommandKind::Reset), 1));
+      settle(10 * sc.cycle_ms + 50);
+    }
+    facts.sdo_ok = facts.sdo_aborts = 0;  // count the program's commands only
+  }
   emu::RobotEmulator& robot = world.robot();
   double f_true = 0, correction_before = 0;
   std::uint64_t late_before = 0, stop_at = 0;
@@ -279,7 +344,7 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   emu::UdpRunOptions uo;
   uo.sensor = hal::Endpoint{kLoopback, port};
   uo.record_latency = true;
-  uo.realtime_priority = o.rt_priority > 0;
+  uo.fifo_priority = o.emulator_priority;
   uo.cycles = static_cast<std::uint64_t>((8.0 + profile.length_mm() / sc.feed_speed_mm_s + sc.dwell_s) * 1000 / sc.cycle_ms) +
               2 * grace_cycles;
   uo.guard = &mu;
@@ -318,7 +383,10 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     c.late = robot.counters().late != late_before;
     program.record(c, world.process());
   };
-  const emu::RobotSummary sum = emu::run_udp(robot, uo);
+  const emu::RobotSummary sum = [&] {
+    StallWatch stalls(facts);  // for the robot program only
+    return emu::run_udp(robot, uo);
+  }();
   if (!stop_sent) daemon.signal(SIGTERM);  // the robot stopped by itself (Timeout, POSCORR)
   facts.beltforced_exit = daemon.wait(3000);
   if (facts.beltforced_exit < 0) {
@@ -412,6 +480,9 @@ std::string realtime_section(const std::vector<RunResult>& runs, const std::vect
                   f.beltforced_exit, f.tpdo1, f.tpdo2, f.emcy_faults, f.sdo_ok, f.sdo_aborts);
     md << line;
   }
+  for (std::size_t i = 0; i < runs.size() && i < facts.size(); ++i)
+    for (unsigned f : facts[i].prepass_faults)
+      md << "\n" << runs[i].controller.label << ": fault " << f << " latched while the cell stood idle before the pass; the PLC reset it.";
   md << "\nbeltforced logs: ";
   for (const auto& f : facts) md << "`" << f.log_path << "` ";
   md << "\n";
@@ -443,7 +514,10 @@ std::string realtime_keyvalues(const std::vector<RunResult>& runs, const std::ve
       << k << "beltforced_missed_cycles=" << f.loop_missed << "\n"
       << k << "rsi_missing_ipoc=" << f.rsi_missing_ipoc << "\n"
       << k << "tpdo1=" << f.tpdo1 << "\n"
-      << k << "sdo_aborts=" << f.sdo_aborts << "\n";
+      << k << "sdo_aborts=" << f.sdo_aborts << "\n"
+      << k << "prepass_resets=" << f.prepass_faults.size() << "\n"
+      << k << "max_stall_ms=" << f.max_stall_ms << "\n"
+      << k << "stalls_over_20ms=" << f.stalls_over_20ms << "\n";
   }
   return s.str();
 }

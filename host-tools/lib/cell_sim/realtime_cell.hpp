@@ -1,7 +1,8 @@
 // The real-time mode of `beltforce sim cell`: the coprocessor is beltforced, a separate process,
 // and this process plays the cell around it in wall-clock time:
 //   * the KUKA robot emulator of the CellWorld sends <Rob> over real UDP (127.0.0.1) every 4 or
-//     12 ms and integrates the RKorr beltforced returns (robot thread, SCHED_FIFO where permitted);
+//     12 ms and integrates the RKorr beltforced returns (robot thread, SCHED_FIFO below the kernel's
+//     interrupt threads where permitted: emu::kEmulatorFifoPriority);
 //   * the ATI NETCANOEM emulator answers beltforced's driver on a SocketCAN interface (vcan0, or a
 //     real bus with a loop-back adapter), its wrench from the same world (sensor thread);
 //   * a PLC on the same bus: NMT start, the program's commands as SDO writes (0x2010 enable,
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "host-tools/lib/cell_sim/cell_run.hpp"
+#include "host-tools/lib/emulators/robot_emulator.hpp"
 
 namespace bf::cellsim {
 
@@ -29,7 +31,15 @@ struct RealtimeOptions {
   // 100 ms, robot Delay rise 1000, 50 ms per sensor request) and the robot's RSI Timeout (100 late
   // cycles -> practically none); the summary says so.
   bool relaxed_limits = false;
-  int rt_priority = 80;      // robot thread; the sensor thread runs 10 above (0: no SCHED_FIFO)
+  // Scheduling on one shared CPU (the VM has one): interrupt threads (50 on PREEMPT_RT) above
+  // the emulators above beltforced. The sensor and the robot are separate hardware in a cell: they
+  // answer whatever the coprocessor does, so here they must not wait for beltforced; and nothing
+  // may starve the interrupt threads all of them wait for. With beltforced at its shipped 80 the
+  // emulators starved whenever the emulated CPU saturated and the sensor "stopped answering"
+  // (fault 101, a correct reaction to a wrong emulator); above the interrupt threads the guest
+  // locked up. The product's own default (beltforced --rt-priority 80) is for its own core.
+  int rt_priority = 30;      // beltforced's SCHED_FIFO priority (--rt-priority; 0: --no-realtime)
+  int emulator_priority = emu::kEmulatorFifoPriority;  // robot and sensor threads (0: no SCHED_FIFO)
   int startup_timeout_ms = 10000;
 };
 
@@ -52,6 +62,11 @@ struct RealtimeFacts {
   // the PLC's view over CAN
   unsigned tpdo1 = 0, tpdo2 = 0, emcy_faults = 0, sdo_ok = 0, sdo_aborts = 0;
   unsigned sensor_requests = 0, sensor_answers = 0;
+  std::vector<unsigned> prepass_faults;  // latched in IDLE before the pass, reset by the PLC
+  // This machine's stalls during the pass (a 1 ms sleeper at the top priority woke this much late):
+  // an emulated machine's, not the product's.
+  double max_stall_ms = 0;
+  unsigned stalls_over_20ms = 0;
   bool relaxed_limits = false;
 };
 

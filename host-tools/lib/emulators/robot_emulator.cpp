@@ -379,9 +379,9 @@ RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
       if (active) (void)sched_setscheduler(0, policy, &param);
     }
   } restore{false, policy_before, param_before};
-  if (o.realtime_priority && policy_before >= 0) {
+  if (o.fifo_priority > 0 && policy_before >= 0) {
     sched_param sp{};
-    sp.sched_priority = 80;
+    sp.sched_priority = o.fifo_priority;
     restore.active = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
   }
   const hal::MonotonicClock clock;

@@ -127,13 +127,25 @@ RobotSummary run_lockstep(RobotEmulator& emu, const Responder& responder, std::u
 
 // Real time over UDP: the robot binds `bind` (port 0: any free port), sends every cycle_s to
 // `sensor` and waits for the reply until `reply_window` of the cycle has passed.
+// The SCHED_FIFO priority of an emulator thread (robot, sensor) that shares a CPU with the device
+// under test: below the kernel's threaded interrupts and softirqs (FIFO 50 on PREEMPT_RT). The
+// emulators stand for separate hardware, and their cost is the host's, not the product's: above
+// the interrupt threads, an emulator that needs most of a slow (TCG) CPU starves the interrupts
+// that it and beltforced wait for, and a one-CPU PREEMPT_RT guest locks up (it did: a sensor
+// thread at FIFO 90 in a -O0 build took ~70 % of the guest's CPU before the robot even started,
+// the 9p interrupt thread never ran again). beltforced keeps its own priority (80) above both.
+inline constexpr int kEmulatorFifoPriority = 40;
+
 struct UdpRunOptions {
   hal::Endpoint bind{0x7F000001, 0};
   hal::Endpoint sensor{0x7F000001, 49152};
   std::uint64_t cycles = 2500;
   double reply_window = 1.0;   // fraction of the cycle a reply may take
   bool record_latency = false;
-  bool realtime_priority = false;  // try SCHED_FIFO (needs CAP_SYS_NICE; silently skipped otherwise)
+  // SCHED_FIFO priority of the robot's thread for the run (needs CAP_SYS_NICE; silently skipped
+  // otherwise; 0 leaves the scheduler alone). kEmulatorFifoPriority for an emulator sharing a CPU
+  // with the device under test.
+  int fifo_priority = 0;
   // The real-time cell (cell_sim/realtime_cell): the world around the robot moves with it. Called
   // on the robot's thread: before_cycle(k) before cycle k's packet is made, after_cycle(k) after
   // its end_cycle. `guard`, when set, is held around every call into the emulator and the hooks
