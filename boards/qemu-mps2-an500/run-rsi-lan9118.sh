@@ -17,7 +17,7 @@ for _ in $(seq 50); do grep -q "listening" "$LOG" && break; sleep 0.1; done
 grep -q "listening" "$LOG" || { echo "run-rsi-lan9118: image did not start"; cat "$LOG"; exit 2; }
 set +e
 # Late answers are what TCG emulation on a loaded machine produces; the robot's Timeout decides.
-"$BELTFORCE" sim robot --sensor 127.0.0.1:$PORT --cycles "$CYCLES" --cycle-ms "$CYCLE_MS" --timeout 100 --no-rt
+timeout -k 5 120 "$BELTFORCE" sim robot --sensor 127.0.0.1:$PORT --cycles "$CYCLES" --cycle-ms "$CYCLE_MS" --timeout 100 --no-rt
 rc=$?
 set -e
 echo "--- rsi_node (QEMU) says:"; cat "$LOG"
