@@ -2,13 +2,23 @@
 #   hal/virtual  in-process, deterministic time (host; portable C++, no OS calls)
 #   hal/linux    SocketCAN, UDP, CLOCK_MONOTONIC, file store (host / Linux-RT board)
 #   hal/stm32h7  FDCAN, Ethernet, flash, IWDG (built by boards/nucleo-h743zi)
+# Each has an include root of its own (cmake/Layers.cmake): bf_hal exposes the contract headers
+# hal/*.hpp only, so the portable core cannot include an implementation.
 add_library(bf_hal INTERFACE)
-target_include_directories(bf_hal INTERFACE ${PROJECT_SOURCE_DIR})
+file(GLOB BF_HAL_CONTRACTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+foreach(h ${BF_HAL_CONTRACTS})
+  get_filename_component(n ${h} NAME)
+  bf_layer_root(bf_hal hal/${n} ${h})
+endforeach()
+target_include_directories(bf_hal INTERFACE ${BF_LAYER_ROOT})
+target_compile_features(bf_hal INTERFACE cxx_std_20)
 
 if(BF_HOST)
   file(GLOB BF_HAL_VIRTUAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/virtual/*.cpp)
   list(FILTER BF_HAL_VIRTUAL_SOURCES EXCLUDE REGEX "_test\\.cpp$")
   add_library(bf_hal_virtual STATIC ${BF_HAL_VIRTUAL_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/virtual/virtual_can.hpp)
+  bf_layer_root(bf_hal_virtual hal/virtual ${CMAKE_CURRENT_SOURCE_DIR}/virtual)
+  target_include_directories(bf_hal_virtual PUBLIC ${BF_LAYER_ROOT})
   target_link_libraries(bf_hal_virtual PUBLIC bf_hal)
   bf_firmware_flags(bf_hal_virtual)
 
@@ -17,6 +27,8 @@ if(BF_HOST)
   if(BF_HAL_LINUX_SOURCES)
     add_library(bf_hal_linux STATIC ${BF_HAL_LINUX_SOURCES})
     find_package(Threads REQUIRED)
+    bf_layer_root(bf_hal_linux hal/linux ${CMAKE_CURRENT_SOURCE_DIR}/linux)
+    target_include_directories(bf_hal_linux PUBLIC ${BF_LAYER_ROOT})
     target_link_libraries(bf_hal_linux PUBLIC bf_hal Threads::Threads)
     bf_host_flags(bf_hal_linux)
     # host code, but it runs the control loop on the Linux-RT board: hold it to the core's warnings

@@ -10,6 +10,8 @@ set(BF_RAM_BUDGET 65536 CACHE STRING "RAM budget of the nucleo image, bytes (DTC
 file(GLOB BF_STM32H7_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hal/stm32h7/*.cpp)
 list(FILTER BF_STM32H7_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_library(bf_hal_stm32h7 STATIC ${BF_STM32H7_SOURCES})
+bf_layer_root(bf_hal_stm32h7 hal/stm32h7 ${PROJECT_SOURCE_DIR}/hal/stm32h7)
+target_include_directories(bf_hal_stm32h7 PUBLIC ${BF_LAYER_ROOT})
 target_link_libraries(bf_hal_stm32h7 PUBLIC bf_hal)
 bf_firmware_flags(bf_hal_stm32h7)
 

@@ -13,7 +13,7 @@
 // One FaultLog is shared by the driver, the link and the cell step, so a latching fault from any
 // of them puts the cell into FAULT with that fault's reaction.
 //
-// The parameter service talks to it through command() and status() (params::CellLink).
+// The parameter service talks to it through command() and status() (app::CellLink, firmware/app/cell_status.hpp).
 // configure() replaces the cell's configuration when it validates and the cell is not correcting;
 // the ati and rsi sections are taken at construction only (the driver and link own copies), except
 // rsi.session (the session detector's limits), which the link takes at once.
@@ -24,7 +24,7 @@
 #include "firmware/app/cell_config.hpp"
 #include "firmware/app/cell_config_check.hpp"
 #include "firmware/app/cell_loop.hpp"
-#include "firmware/params/cell_link.hpp"
+#include "firmware/app/cell_status.hpp"
 #include "firmware/rsi/rsi_link.hpp"
 #include "firmware/sensing/ati_driver.hpp"
 #include "firmware/sensing/frames.hpp"
@@ -177,8 +177,8 @@ class Cell {
     return Fault::None;
   }
 
-  params::CellStatus status() const {
-    params::CellStatus st;
+  CellStatus status() const {
+    CellStatus st;
     st.state = loop_.sm.state;
     st.correcting = correcting(loop_.sm);
     st.latched = loop_.faults.latched();

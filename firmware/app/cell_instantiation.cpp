@@ -20,7 +20,7 @@ struct NullClock {
 };
 
 static_assert(hal::CanPort<NullCan> && hal::DatagramPort<NullLink> && hal::Clock<NullClock>);
-static_assert(params::CellLink<Cell<NullCan, NullLink, NullClock>>);
+static_assert(CellLink<Cell<NullCan, NullLink, NullClock>>);
 
 }  // namespace bf::app::check
 

@@ -1,32 +1,13 @@
-// What the parameter node needs from the cell (firmware/app): take a command, report its state.
-// The board's glue implements it over the cell loop; tests use a fake. Checked at compile time.
+// What the parameter node needs from the cell: take a command, report its state. Defined by the
+// cell (firmware/app/cell_status.hpp); the names are kept here so params code and the boards' glue
+// say params::CellStatus / params::CellLink as before.
 #pragma once
 
-#include <concepts>
-#include <cstdint>
-
-#include "firmware/app/cell_config.hpp"
-#include "firmware/app/cell_state_machine.hpp"
-#include "firmware/faults/faults.hpp"
+#include "firmware/app/cell_status.hpp"
 
 namespace bf::params {
 
-struct CellStatus {
-  app::CellState state = app::CellState::Idle;
-  bool correcting = false;        // APPROACH, FORCE, RETRACT, FAULT retracting: not-live parameters locked
-  Fault latched = Fault::None;
-  fx::q16 force_n{};              // compensated normal force
-  fx::q16 correction_mm{};        // accumulated correction along the force axis
-  fx::q16 f_ref_now_n{};          // ramped reference in use
-  std::uint16_t loop_us = 0, loop_max_us = 0;
-  std::uint32_t overruns = 0;
-  const FaultLog* faults = nullptr;  // occurrence counters: new occurrences go to 0x1003 and EMCY
-};
-
-template <class T>
-concept CellLink = requires(T& cell, const app::Command& cmd) {
-  { cell.command(cmd) } -> std::same_as<bool>;  // false: refused in the present state
-  { cell.status() } -> std::same_as<CellStatus>;
-};
+using app::CellLink;
+using app::CellStatus;
 
 }  // namespace bf::params

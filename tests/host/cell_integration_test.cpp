@@ -241,13 +241,13 @@ TEST(CellIntegration, RobotSilentWhileCorrectingHolds) {
 }
 
 TEST(CellIntegration, CommandsAndStatusForTheParameterService) {
-  static_assert(params::CellLink<TheCell>);
+  static_assert(app::CellLink<TheCell>);
   Rig r;
   r.run_ms(300);
   CHECK(!r.cell->command({CommandKind::Approach, {}}));  // not enabled
   CHECK(r.cell->command({CommandKind::Enable, q16::one()}));
   CHECK(r.cell->command({CommandKind::Approach, {}}));
-  const params::CellStatus st = r.cell->status();
+  const app::CellStatus st = r.cell->status();
   CHECK(st.state == CellState::Approach && st.correcting);
   CellConfig c = r.cell->config();
   c.f_ref_n = q16::from_int(10);

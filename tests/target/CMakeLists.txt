@@ -8,6 +8,8 @@ if(BF_GOLDEN_TESTS)
   add_executable(golden_tests ${PROJECT_SOURCE_DIR}/tests/cpputest_main.cpp ${BF_GOLDEN_TESTS}
                  ${PROJECT_SOURCE_DIR}/hal/stm32h7/fdcan.cpp ${PROJECT_SOURCE_DIR}/hal/stm32h7/flash.cpp)
   target_link_libraries(golden_tests PRIVATE bf_firmware PkgConfig::CPPUTEST)
+  # test code above the layers: the drivers under test (hal/stm32h7) and tests/target headers
+  target_include_directories(golden_tests PRIVATE ${PROJECT_SOURCE_DIR})
   bf_host_flags(golden_tests)
   add_test(NAME golden_tests COMMAND golden_tests -c)
   set_tests_properties(golden_tests PROPERTIES LABELS "unit")
