@@ -115,3 +115,20 @@ target_link_libraries(rsi_node PRIVATE bf_firmware bf_board_qemu)
 target_link_options(rsi_node PRIVATE ${BF_NANO})
 bf_firmware_flags(rsi_node)
 bf_mcu_image(rsi_node MEMORY mem_mps2_an500.ld)
+
+# --- CAN over the emulated LAN9118 (CAN tunnel in UDP; docs/emulated-mcu.md) -----------------
+# The board's CAN port (board_net.*) and an echo image proving it against the host's tools.
+add_library(bf_board_net_qemu STATIC ${CMAKE_CURRENT_SOURCE_DIR}/board_net.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lan9118.cpp)
+target_link_libraries(bf_board_net_qemu PUBLIC bf_firmware bf_cortex_m)
+bf_firmware_flags(bf_board_net_qemu)
+add_executable(can_echo ${CMAKE_CURRENT_SOURCE_DIR}/can_echo_main.cpp)
+target_link_libraries(can_echo PRIVATE bf_board_net_qemu bf_firmware bf_board_qemu)
+target_link_options(can_echo PRIVATE ${BF_NANO})
+bf_firmware_flags(can_echo)
+bf_mcu_image(can_echo MEMORY mem_mps2_an500.ld)
+# label emulated-mcu: QEMU + the host's beltforce (can-bridge, can-ping); skipped (77) without it.
+set(BF_BELTFORCE ${PROJECT_SOURCE_DIR}/build/host/bin/beltforce CACHE FILEPATH
+    "host beltforce CLI for the emulated-mcu tests (build the host preset first)")
+add_test(NAME can_tunnel_echo
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-can-tunnel.sh $<TARGET_FILE:can_echo> ${BF_BELTFORCE})
+set_tests_properties(can_tunnel_echo PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -223,28 +223,34 @@ void UdpStack::on_ipv4(std::span<const std::uint8_t> f) {
       return;
     }
   }
-  if (be16(u + 2) != cfg_.udp_port) {
+  const std::uint16_t dport = be16(u + 2);
+  std::size_t local = 0;
+  while (local < kLocalPorts && (port_of(local) == 0 || port_of(local) != dport)) ++local;
+  if (local == kLocalPorts) {
     ++n_.drop_port;
     return;
   }
   learn(src, &f[6]);
-  if (rx_count_ == rx_.size()) {
+  Queue& q = rx_[local];
+  if (q.count == q.slots.size()) {
     ++n_.drop_queue_full;
     return;
   }
-  Slot& s = rx_[(rx_head_ + rx_count_) % rx_.size()];
+  Slot& s = q.slots[(q.head + q.count) % q.slots.size()];
   s.len = static_cast<std::uint16_t>(ulen - kUdpHeader);
   copy(s.data.data(), u + kUdpHeader, s.len);
   s.from = hal::Endpoint{src, be16(u)};
-  ++rx_count_;
+  ++q.count;
   ++n_.rx_udp;
 }
 
-std::int32_t UdpStack::pop(std::span<std::uint8_t> buf, hal::Endpoint& from) {
-  if (rx_count_ == 0) return 0;
-  Slot& s = rx_[rx_head_];
-  rx_head_ = (rx_head_ + 1) % rx_.size();
-  --rx_count_;
+std::int32_t UdpStack::pop(std::size_t local, std::span<std::uint8_t> buf, hal::Endpoint& from) {
+  if (local >= kLocalPorts) return -1;
+  Queue& q = rx_[local];
+  if (q.count == 0) return 0;
+  Slot& s = q.slots[q.head];
+  q.head = (q.head + 1) % q.slots.size();
+  --q.count;
   if (s.len > buf.size()) {
     ++n_.drop_too_big;
     return -1;
@@ -254,11 +260,13 @@ std::int32_t UdpStack::pop(std::span<std::uint8_t> buf, hal::Endpoint& from) {
   return static_cast<std::int32_t>(s.len);
 }
 
-std::size_t UdpStack::build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame) {
+std::size_t UdpStack::build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame,
+                            std::size_t local) {
+  const std::uint16_t sport = local < kLocalPorts ? port_of(local) : 0;
   const std::size_t ulen = kUdpHeader + payload.size();
   const std::size_t total = kIpHeader + ulen;
   const std::size_t len = kEthHeader + total < 60 ? 60 : kEthHeader + total;
-  if (payload.size() > kMaxPayload || frame.size() < len) {
+  if (payload.size() > kMaxPayload || frame.size() < len || sport == 0) {
     ++n_.tx_errors;
     return 0;
   }
@@ -285,7 +293,7 @@ std::size_t UdpStack::build(std::span<const std::uint8_t> payload, const hal::En
   put32(ip + 16, to.ipv4);
   put16(ip + 10, static_cast<std::uint16_t>(~checksum_fold(checksum_add(0, std::span<const std::uint8_t>(ip, kIpHeader)))));
   std::uint8_t* u = ip + kIpHeader;
-  put16(u, cfg_.udp_port);
+  put16(u, sport);
   put16(u + 2, to.port);
   put16(u + 4, static_cast<std::uint16_t>(ulen));
   put16(u + 6, 0);

@@ -1,13 +1,14 @@
 // Minimal Ethernet II / ARP / IPv4 / UDP stack for the MCU boards: what RSI needs and nothing
-// else. No heap, fixed buffers, one local address and one UDP port.
+// else. No heap, fixed buffers, one local address and up to two UDP ports (RSI, and the CAN tunnel
+// of the emulated board: firmware/net/can_tunnel.hpp), each with its own receive queue.
 //   ARP       answers requests for our address (RFC 826); learns the sender of requests and
 //             replies for us, and of every IPv4 frame delivered to us, into a small table; static
 //             entries can be given in the configuration (the robot's KLI address is fixed).
 //   IPv4      version 4, header checksum verified (RFC 791/1071), options skipped, fragments,
 //             broadcast/multicast and other protocols dropped;
-//   UDP       checksum verified when present (RFC 768: 0 = none), computed on send; only our port
-//             is delivered, into a queue of kRxSlots datagrams (full queue: the newest is dropped
-//             and counted).
+//   UDP       checksum verified when present (RFC 768: 0 = none), computed on send; only our
+//             ports are delivered, each into its own queue of kRxSlots datagrams (full queue: the
+//             newest is dropped and counted), so traffic on one port never crowds out the other.
 // Anything else is dropped with its own counter (NetCounters): counted, never fatal.
 // Byte order: network (big-endian) on the wire, host order in Endpoint and NetConfig.
 #pragma once
@@ -29,6 +30,7 @@ inline constexpr std::size_t kMaxFrame = kEthHeader + kMtu;             // witho
 inline constexpr std::size_t kMaxPayload = kMtu - kIpHeader - kUdpHeader;  // 1472
 inline constexpr std::size_t kArpEntries = 4;
 inline constexpr std::size_t kRxSlots = 2;
+inline constexpr std::size_t kLocalPorts = 2;  // index 0: udp_port, 1: udp_port2
 
 struct ArpEntry {
   std::uint32_t ip = 0;
@@ -41,6 +43,7 @@ struct NetConfig {
   MacAddr mac{};
   std::uint32_t ip = 0;       // host order, e.g. 0xC0A80102 = 192.168.1.2
   std::uint16_t udp_port = 0; // local port (RSI: the port in the robot's RSI config, e.g. 49152)
+  std::uint16_t udp_port2 = 0; // a second local port, 0 = none (the emulated board's CAN tunnel)
   std::array<ArpEntry, 2> static_arp{};
 };
 
@@ -75,13 +78,16 @@ class UdpStack {
   // written to reply and its length returned; otherwise 0.
   std::size_t on_frame(std::span<const std::uint8_t> frame, std::span<std::uint8_t> reply);
 
-  // The oldest queued datagram for our port: its length, 0 when none, -1 when it did not fit
-  // (then it is dropped). hal::DatagramPort semantics.
-  std::int32_t pop(std::span<std::uint8_t> buf, hal::Endpoint& from);
+  // The oldest queued datagram for local port `local` (0: udp_port, 1: udp_port2): its length, 0
+  // when none, -1 when it did not fit (then it is dropped). hal::DatagramPort semantics.
+  std::int32_t pop(std::size_t local, std::span<std::uint8_t> buf, hal::Endpoint& from);
+  std::int32_t pop(std::span<std::uint8_t> buf, hal::Endpoint& from) { return pop(0, buf, from); }
 
-  // Builds the Ethernet/IPv4/UDP frame carrying payload to `to`, sourced from our port. Returns
-  // its length, or 0 when `to` has no ARP entry (counted) or the payload is too big.
-  std::size_t build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame);
+  // Builds the Ethernet/IPv4/UDP frame carrying payload to `to`, sourced from local port `local`.
+  // Returns its length, or 0 when `to` has no ARP entry (counted), the payload is too big or the
+  // local port is not configured.
+  std::size_t build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame,
+                    std::size_t local = 0);
 
   // An ARP request (broadcast) for target_ip, written to frame: its length (60) or 0 if frame is
   // too small. Sent at start-up for the peer it announces us to the peer (RFC 826: the target
@@ -106,8 +112,12 @@ class UdpStack {
   NetCounters n_{};
   std::array<ArpEntry, kArpEntries> arp_{};
   std::size_t arp_next_ = 0;  // round-robin replacement among learned entries
-  std::array<Slot, kRxSlots> rx_{};
-  std::size_t rx_head_ = 0, rx_count_ = 0;
+  struct Queue {
+    std::array<Slot, kRxSlots> slots{};
+    std::size_t head = 0, count = 0;
+  };
+  std::uint16_t port_of(std::size_t local) const { return local == 0 ? cfg_.udp_port : local == 1 ? cfg_.udp_port2 : 0; }
+  std::array<Queue, kLocalPorts> rx_{};
   std::uint16_t ip_id_ = 0;
 };
 
@@ -126,20 +136,25 @@ class UdpPort {
  public:
   UdpPort(Mac& mac, const NetConfig& cfg) : mac_(mac), stack_(cfg) {}
 
-  std::int32_t receive(std::span<std::uint8_t> buf, hal::Endpoint& from) {
+  std::int32_t receive(std::span<std::uint8_t> buf, hal::Endpoint& from) { return receive_on(0, buf, from); }
+  hal::IoResult send_to(std::span<const std::uint8_t> payload, const hal::Endpoint& to) { return send_from(0, payload, to); }
+
+  // The same for local port `local` (1: NetConfig::udp_port2). Draining the MAC for one port
+  // queues what arrives for the other, so each port's user may poll in any order.
+  std::int32_t receive_on(std::size_t local, std::span<std::uint8_t> buf, hal::Endpoint& from) {
     for (int budget = 8; budget > 0; --budget) {  // bounded work per call
-      std::int32_t q = stack_.pop(buf, from);
+      std::int32_t q = stack_.pop(local, buf, from);
       if (q != 0) return q;
       const std::int32_t n = mac_.receive(frame_);
       if (n <= 0) return 0;
       const std::size_t r = stack_.on_frame(std::span<const std::uint8_t>(frame_.data(), static_cast<std::size_t>(n)), reply_);
       if (r > 0) send_frame(std::span<const std::uint8_t>(reply_.data(), r));
     }
-    return stack_.pop(buf, from);
+    return stack_.pop(local, buf, from);
   }
 
-  hal::IoResult send_to(std::span<const std::uint8_t> payload, const hal::Endpoint& to) {
-    const std::size_t n = stack_.build(payload, to, reply_);
+  hal::IoResult send_from(std::size_t local, std::span<const std::uint8_t> payload, const hal::Endpoint& to) {
+    const std::size_t n = stack_.build(payload, to, reply_, local);
     if (n == 0) return hal::IoResult::Error;
     return send_frame(std::span<const std::uint8_t>(reply_.data(), n));
   }
@@ -166,6 +181,22 @@ class UdpPort {
   UdpStack stack_;
   std::array<std::uint8_t, kMaxFrame> frame_{};
   std::array<std::uint8_t, kMaxFrame> reply_{};
+};
+
+// hal::DatagramPort on the second local port (NetConfig::udp_port2) of a UdpPort, sharing its
+// MAC, stack and ARP table with the first.
+template <EthernetMac Mac>
+class UdpChannel {
+ public:
+  UdpChannel(UdpPort<Mac>& port, std::size_t local) : port_(port), local_(local) {}
+  std::int32_t receive(std::span<std::uint8_t> buf, hal::Endpoint& from) { return port_.receive_on(local_, buf, from); }
+  hal::IoResult send_to(std::span<const std::uint8_t> payload, const hal::Endpoint& to) {
+    return port_.send_from(local_, payload, to);
+  }
+
+ private:
+  UdpPort<Mac>& port_;
+  std::size_t local_;
 };
 
 }  // namespace bf::net

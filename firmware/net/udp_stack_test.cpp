@@ -293,3 +293,73 @@ TEST(UdpStack, UdpPortIsADatagramPortThatAnswersArpOnTheWay) {
   LONGS_EQUAL(2, g_mac.sent);
   LONGS_EQUAL(0x11, g_mac.out[14 + 9]);  // UDP
 }
+
+namespace {
+constexpr std::uint16_t kTunnelPort = 47000;
+NetConfig two_port_config() {
+  NetConfig c = our_config();
+  c.udp_port2 = kTunnelPort;
+  return c;
+}
+std::uint16_t udp_src_port(const std::uint8_t* frame) {
+  return static_cast<std::uint16_t>(frame[34] << 8 | frame[35]);
+}
+}  // namespace
+
+TEST(UdpStack, SecondPortHasItsOwnQueueAndSendsFromItsOwnPort) {
+  UdpStack s(two_port_config());
+  // Three datagrams for the tunnel port (its queue holds kRxSlots = 2) and one for RSI: the
+  // tunnel's overflow is its own, RSI's datagram still gets through.
+  for (const char* m : {"c1", "c2", "c3"}) {
+    const std::size_t n = robot_frame(m, 2, kTunnelPort);
+    s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  }
+  std::size_t n = robot_frame("rsi", 3, kRsiPort);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_queue_full);
+  LONGS_EQUAL(0, s.counters().drop_port);
+  hal::Endpoint from;
+  LONGS_EQUAL(3, s.pop(0, g_buf, from));
+  MEMCMP_EQUAL("rsi", g_buf.data(), 3);
+  LONGS_EQUAL(0, s.pop(0, g_buf, from));
+  LONGS_EQUAL(2, s.pop(1, g_buf, from));
+  MEMCMP_EQUAL("c1", g_buf.data(), 2);
+  LONGS_EQUAL(kRobotPort, from.port);
+  LONGS_EQUAL(2, s.pop(1, g_buf, from));
+  MEMCMP_EQUAL("c2", g_buf.data(), 2);
+  LONGS_EQUAL(0, s.pop(1, g_buf, from));
+  LONGS_EQUAL(-1, s.pop(kLocalPorts, g_buf, from));  // no such local port
+
+  // Replies leave from the port they are sent on.
+  n = s.build(bytes("a", 1), hal::Endpoint{kRobotIp, kRobotPort}, g_reply, 1);
+  CHECK(n > 0);
+  LONGS_EQUAL(kTunnelPort, udp_src_port(g_reply.data()));
+  n = s.build(bytes("a", 1), hal::Endpoint{kRobotIp, kRobotPort}, g_reply, 0);
+  LONGS_EQUAL(kRsiPort, udp_src_port(g_reply.data()));
+}
+
+TEST(UdpStack, AnUnconfiguredSecondPortNeitherReceivesNorSends) {
+  UdpStack s(our_config());  // udp_port2 = 0
+  std::size_t n = robot_frame("x", 1, 0);  // a datagram to port 0 must not match "no port"
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_port);
+  n = robot_frame("x", 1, kRsiPort);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);  // learns the robot's MAC
+  LONGS_EQUAL(0, s.build(bytes("a", 1), hal::Endpoint{kRobotIp, kRobotPort}, g_reply, 1));
+}
+
+TEST(UdpStack, UdpChannelIsADatagramPortOnTheSecondPort) {
+  static_assert(hal::DatagramPort<UdpChannel<FakeMac>>);
+  static FakeMac mac;
+  static UdpPort<FakeMac> port(mac, two_port_config());
+  UdpChannel<FakeMac> tunnel(port, 1);
+  // The RSI user polls first and finds the tunnel's datagram queued for the channel.
+  mac.in_len = robot_frame("can", 3, kTunnelPort);
+  for (std::size_t i = 0; i < mac.in_len; ++i) mac.in[i] = g_frame[i];
+  hal::Endpoint from;
+  LONGS_EQUAL(0, port.receive(g_buf, from));
+  LONGS_EQUAL(3, tunnel.receive(g_buf, from));
+  MEMCMP_EQUAL("can", g_buf.data(), 3);
+  CHECK(hal::IoResult::Ok == tunnel.send_to(bytes("ok", 2), from));
+  LONGS_EQUAL(kTunnelPort, udp_src_port(mac.out.data()));
+}

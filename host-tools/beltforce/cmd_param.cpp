@@ -1,6 +1,8 @@
 // `beltforce param`: the coprocessor's parameters over CANopen (SDO), its NMT state, commands,
 // live telemetry, and the generated EDS / Markdown reference. Talks to a real node over SocketCAN
 // (--can IF) or to the firmware's node running in-process (--sim, optionally --store FILE).
+// IF is a SocketCAN interface (vcan0, can0) or a CAN tunnel peer udp:HOST:PORT (the emulated
+// board or a `beltforce can-bridge`, docs/emulated-mcu.md).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -15,7 +17,7 @@
 #include "host-tools/lib/params/param_text.hpp"
 #include "host-tools/lib/params/sdo_client.hpp"
 #include "host-tools/lib/params/sim_device.hpp"
-#include "host-tools/lib/params/socketcan_link.hpp"
+#include "host-tools/lib/params/udp_can_link.hpp"
 
 namespace {
 
@@ -24,6 +26,7 @@ using namespace bf::params::host;
 
 const char* kUsage =
     "usage: beltforce param [--can IF | --sim [--store FILE]] [--node ID] [--timeout MS] ACTION [then ACTION ...]\n"
+    "  --can IF: a SocketCAN interface (vcan0) or a CAN tunnel peer udp:HOST:PORT (emulated board, can-bridge)\n"
     "\n"
     "Actions (NAME is a parameter name as 'list' shows it, or INDEX:SUB in hex, e.g. 2100:0):\n"
     "  list [PREFIX]          every entry: address, name, value (from the node; defaults without one), unit\n"
@@ -61,7 +64,7 @@ class Session {
         sim_ = sim.get();
         link_ = std::move(sim);
       } else if (!opt_.can_if.empty()) {
-        link_ = std::make_unique<SocketCanLink>(opt_.can_if);
+        link_ = open_can_link(opt_.can_if);
       } else {
         throw std::invalid_argument("this action needs a node: --can IF or --sim");
       }

@@ -1,6 +1,7 @@
 // `beltforce sim sensor`: the ATI NETCANOEM emulator (host-tools/lib/emulators).
 //   --can IFACE : answers on a SocketCAN interface (e.g. vcan0) in real time, as a board would, so
-//                 beltforced or candump/cansend can talk to it;
+//                 beltforced or candump/cansend can talk to it; or on a CAN tunnel udp:HOST:PORT
+//                 (the emulated board or a `beltforce can-bridge`, docs/emulated-mcu.md);
 //   --virtual   : runs the firmware driver against the emulator on hal/virtual in virtual time and
 //                 prints the achieved sample rate, the counted faults and the conversion error
 //                 against double (a self-test of the firmware sensing path, no OS CAN needed).
@@ -18,6 +19,7 @@
 #include "firmware/sensing/ati_driver.hpp"
 #include "hal/virtual/virtual_can.hpp"
 #include "host-tools/beltforce/sim_dispatch.hpp"
+#include "host-tools/lib/can_tunnel/udp_can_port.hpp"
 #include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
 #if __has_include("hal/linux/socketcan_port.hpp")
 #include "hal/linux/socketcan_port.hpp"
@@ -72,7 +74,7 @@ void usage() {
   std::printf(
       "usage: beltforce sim sensor (--can IFACE | --virtual) [options]\n"
       "ATI F/T sensor behind a NETCANOEM board (manual 9610-05-1030), Mini45-like calibration.\n"
-      "  --can IFACE        answer on SocketCAN (e.g. vcan0), real time\n"
+      "  --can IFACE        answer on SocketCAN (e.g. vcan0) or a CAN tunnel udp:HOST:PORT, real time\n"
       "  --virtual          firmware driver vs emulator on the in-process bus, virtual time; prints figures\n"
       "  --base ID          base ID at power-up (default 0x20; IDs base<<4 | opcode)\n"
       "  --baud-code C      bit rate 2 Mbit/s / (C+1) for the bus-time model (default 1 = 1 Mbit/s)\n"
@@ -168,13 +170,9 @@ int run_virtual(const Options& o) {
   return 0;
 }
 
-int run_can(const Options& o) {
-#ifdef BF_HAVE_SOCKETCAN
-  bf::hal::SocketCanPort port;
-  if (!port.open(o.can)) {
-    std::fprintf(stderr, "sim sensor: cannot open %s: %s\n", o.can.c_str(), port.error().c_str());
-    return 1;
-  }
+// Answers on any CanPort in real time until the duration ends.
+template <bf::hal::CanPort Port>
+int serve(Port& port, const Options& o) {
   bf::emulators::AtiSensorEmulator emu(o.emu, [&o](double t) { return load_at(o, t); });
   apply_injection(o.inject, emu.faults());
   std::printf("ATI NETCANOEM emulator on %s: base 0x%02X (IDs 0x%03X-0x%03X), serial %s, fw %u.%u\n", o.can.c_str(),
@@ -192,6 +190,24 @@ int run_can(const Options& o) {
   std::printf("requests %u  SG answers %u  ignored %u  resets %u\n", emu.stats().requests, emu.stats().sg_answers,
               emu.stats().ignored, emu.stats().resets);
   return 0;
+}
+
+int run_can(const Options& o) {
+  if (bf::cantunnel_host::is_udp_spec(o.can)) {
+    bf::cantunnel_host::UdpCanPort port;
+    if (!port.open(o.can)) {
+      std::fprintf(stderr, "sim sensor: cannot open %s: %s\n", o.can.c_str(), port.error().c_str());
+      return 1;
+    }
+    return serve(port, o);
+  }
+#ifdef BF_HAVE_SOCKETCAN
+  bf::hal::SocketCanPort port;
+  if (!port.open(o.can)) {
+    std::fprintf(stderr, "sim sensor: cannot open %s: %s\n", o.can.c_str(), port.error().c_str());
+    return 1;
+  }
+  return serve(port, o);
 #else
   (void)o;
   std::fprintf(stderr, "sim sensor: built without hal/linux SocketCAN\n");
