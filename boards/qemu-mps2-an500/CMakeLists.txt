@@ -132,3 +132,12 @@ set(BF_BELTFORCE ${PROJECT_SOURCE_DIR}/build/host/bin/beltforce CACHE FILEPATH
 add_test(NAME can_tunnel_echo
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-can-tunnel.sh $<TARGET_FILE:can_echo> ${BF_BELTFORCE})
 set_tests_properties(can_tunnel_echo PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)
+# The ATI driver against the host's NETCANOEM emulator through the tunnel (run-can-tunnel-ati.sh).
+add_executable(ati_node ${CMAKE_CURRENT_SOURCE_DIR}/ati_node_main.cpp)
+target_link_libraries(ati_node PRIVATE bf_board_net_qemu bf_firmware bf_board_qemu)
+target_link_options(ati_node PRIVATE ${BF_NANO})
+bf_firmware_flags(ati_node)
+bf_mcu_image(ati_node MEMORY mem_mps2_an500.ld)
+add_test(NAME can_tunnel_ati
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-can-tunnel-ati.sh $<TARGET_FILE:ati_node> ${BF_BELTFORCE})
+set_tests_properties(can_tunnel_ati PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)

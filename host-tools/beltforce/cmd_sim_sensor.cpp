@@ -38,6 +38,7 @@ struct Options {
   double sine_amp = 0, sine_hz = 0;
   double duration_s = 1.0;  // 0 = forever (CAN mode)
   double load_at_s = 0.5;   // virtual: the load appears then (the tare, 256 samples, happens before, in free air)
+  bool load_at_given = false;  // CAN: unloaded until --load-at when it is given, loaded from the start otherwise
   double rate_hz = 1000;
   std::string inject;  // kind[:value]
   double inject_at_s = -1;
@@ -80,7 +81,8 @@ void usage() {
       "  --baud-code C      bit rate 2 Mbit/s / (C+1) for the bus-time model (default 1 = 1 Mbit/s)\n"
       "  --fw MAJ.MIN       firmware version reported (default 3.8; < 3.7: no counts/unit codes)\n"
       "  --load Fx,Fy,Fz,Tx,Ty,Tz   constant wrench in N, N*m (sensor frame)\n"
-      "  --load-at S        virtual: load applied from S (default 0.5 s; tare at start-up, unloaded)\n"
+      "  --load-at S        load applied from S (virtual: default 0.5 s, tare at start-up, unloaded;\n"
+      "                     CAN: from the start unless given, so a board can tare in free air first)\n"
       "  --sine AMP,HZ      adds AMP*sin(2 pi HZ t) newtons on Fz\n"
       "  --noise COUNTS     gage noise, rms counts (default 1.5)\n"
       "  --no-timing        answer at once instead of modelling bus and turnaround time\n"
@@ -173,7 +175,8 @@ int run_virtual(const Options& o) {
 // Answers on any CanPort in real time until the duration ends.
 template <bf::hal::CanPort Port>
 int serve(Port& port, const Options& o) {
-  bf::emulators::AtiSensorEmulator emu(o.emu, [&o](double t) { return load_at(o, t); });
+  bf::emulators::AtiSensorEmulator emu(
+      o.emu, [&o](double t) { return o.load_at_given && t < o.load_at_s ? WrenchSi{} : load_at(o, t); });
   apply_injection(o.inject, emu.faults());
   std::printf("ATI NETCANOEM emulator on %s: base 0x%02X (IDs 0x%03X-0x%03X), serial %s, fw %u.%u\n", o.can.c_str(),
               o.emu.base_id, o.emu.base_id << 4, (o.emu.base_id << 4) | 0xF, o.emu.serial.c_str(), o.emu.firmware.major,
@@ -254,7 +257,10 @@ int run_sim_sensor(const bf::cli::Args& args) {
     } else if (a == "--noise") o.emu.noise_rms_counts = std::stod(next());
     else if (a == "--no-timing") o.emu.model_bus_timing = false;
     else if (a == "--duration") o.duration_s = std::stod(next());
-    else if (a == "--load-at") o.load_at_s = std::stod(next());
+    else if (a == "--load-at") {
+      o.load_at_s = std::stod(next());
+      o.load_at_given = true;
+    }
     else if (a == "--rate") o.rate_hz = std::stod(next());
     else if (a == "--inject") o.inject = next();
     else if (a == "--inject-at") o.inject_at_s = std::stod(next());
