@@ -70,7 +70,11 @@ int main() {
   }
   semihost::puts("ati-node: listening on 10.0.2.15:47000\n");
   static FaultLog faults;
-  sensing::ati::AtiDriverConfig dc;  // the product's defaults: 1 kHz, 2 ms answer timeout
+  sensing::ati::AtiDriverConfig dc;  // the product's 1 kHz poll and 2 ms answer timeout
+  // ... but 100 consecutive misses (not 10) before 101: TCG on a shared host stalls the guest or
+  // the host tools for tens of ms now and then (measured: ~2 % of answers late, in bursts); a
+  // sensor that really went silent still latches 101 after 100 ms.
+  dc.lost_after = 100;
   static sensing::ati::AtiDriver<mps2::BoardCan> drv(net->can, dc, faults);
   // Wait (bounded, 20 s) for the bridge: until it greets us the driver's requests would go
   // nowhere and its start-up would fail before the host side is up.

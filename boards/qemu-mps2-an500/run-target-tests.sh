@@ -10,7 +10,11 @@
 #                                          <= BF_FULL_STEP_BUDGET
 #        heap_guard_rejects_{malloc,new}   the link of an allocating object must fail (linker ASSERT)
 #        heap_guard_opt_out_links_*        ... and succeed with --defsym=__ALLOW_HEAP__=1
-#   4. when a host beltforce CLI exists (BF_BELTFORCE, or build/host/bin/beltforce): the RSI path on
+#   4. ctest label "emulated-mcu" (needs the host beltforce CLI, BF_BELTFORCE or build/host/bin/
+#      beltforce; skipped without it): CAN over the emulated LAN9118 (docs/emulated-mcu.md)
+#        can_tunnel_echo   can_echo.elf <-> can-bridge <-> can-ping: round trips, garbage and loss
+#        can_tunnel_ati    ati_node.elf (firmware ATI driver) <-> can-bridge <-> sim sensor
+#   5. when a host beltforce CLI exists (BF_BELTFORCE, or build/host/bin/beltforce): the RSI path on
 #      the target ISA, run-rsi-lan9118.sh (robot emulator <-> rsi_node.elf over QEMU's LAN9118).
 #      Real time under TCG on a shared machine gives late replies, so its verdict is printed but
 #      only fails this script with BF_RSI_STRICT=1.
@@ -24,7 +28,8 @@ JOBS=${JOBS:-$(nproc)}
 command -v qemu-system-arm >/dev/null || { echo "run-target-tests: qemu-system-arm missing (scripts/setup.sh)" >&2; exit 1; }
 
 CPPUTEST=$(boards/qemu-mps2-an500/build-cpputest.sh "$CACHE")
-cmake --preset qemu-mps2-an500 -B "$BUILD" -DBF_TARGET_CPPUTEST_DIR="$CPPUTEST" >/dev/null
+BELTFORCE=${BF_BELTFORCE:-$ROOT/build/host/bin/beltforce}
+cmake --preset qemu-mps2-an500 -B "$BUILD" -DBF_TARGET_CPPUTEST_DIR="$CPPUTEST" -DBF_BELTFORCE="$BELTFORCE" >/dev/null
 cmake --build "$BUILD" -j "$JOBS"
 
 TESTDIR=$BUILD/boards/qemu-mps2-an500
@@ -40,7 +45,8 @@ if [ -f "$LOG" ]; then
   echo "--- instruction counts:"
   sed -n '/^Cortex-M7 instructions per call/,/^<end of output>/p' "$LOG" | grep -v '^<end of output>' || true
 fi
-BELTFORCE=${BF_BELTFORCE:-$ROOT/build/host/bin/beltforce}
+echo "--- emulated MCU: CAN over the LAN9118 tunnel (ctest -L emulated-mcu):"
+ctest --test-dir "$TESTDIR" --output-on-failure -L emulated-mcu || rc=1
 if [ -x "$BELTFORCE" ]; then
   echo "--- RSI over the emulated LAN9118 (robot emulator, 500 cycles of 12 ms):"
   if boards/qemu-mps2-an500/run-rsi-lan9118.sh "$BUILD/bin/rsi_node.elf" "$BELTFORCE" 500 12; then
