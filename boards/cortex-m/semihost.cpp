@@ -4,8 +4,9 @@ namespace bf::semihost {
 namespace {
 
 // Operation numbers from the semihosting specification.
-constexpr std::uint32_t kSysOpen = 0x01, kSysWrite = 0x05, kSysClock = 0x10, kSysTime = 0x11,
-                        kSysGetCmdline = 0x15, kSysExitExtended = 0x20;
+constexpr std::uint32_t kSysOpen = 0x01, kSysClose = 0x02, kSysWrite = 0x05, kSysRead = 0x06, kSysSeek = 0x0A,
+                        kSysFlen = 0x0C, kSysClock = 0x10, kSysTime = 0x11, kSysGetCmdline = 0x15,
+                        kSysExitExtended = 0x20;
 constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026;
 
 std::uint32_t call(std::uint32_t op, const void* arg) {
@@ -69,6 +70,41 @@ int cmdline(char* buf, std::size_t size) {
   const std::size_t n = args[1] < size ? args[1] : size - 1;
   buf[n] = '\0';
   return static_cast<int>(n);
+}
+
+int open_file(const char* path, std::uint32_t mode) {
+  std::uint32_t n = 0;
+  while (path[n] != '\0') ++n;
+  const std::uint32_t args[3] = {reinterpret_cast<std::uint32_t>(path), mode, n};
+  return static_cast<int>(static_cast<std::int32_t>(call(kSysOpen, args)));
+}
+
+bool close_file(int handle) {
+  const std::uint32_t args[1] = {static_cast<std::uint32_t>(handle)};
+  return call(kSysClose, args) == 0;
+}
+
+// SYS_READ and SYS_WRITE return the number of bytes NOT transferred.
+std::uint32_t read_file(int handle, void* buf, std::uint32_t len) {
+  const std::uint32_t args[3] = {static_cast<std::uint32_t>(handle), reinterpret_cast<std::uint32_t>(buf), len};
+  const std::uint32_t left = call(kSysRead, args);
+  return left > len ? 0 : len - left;
+}
+
+std::uint32_t write_file(int handle, const void* buf, std::uint32_t len) {
+  const std::uint32_t args[3] = {static_cast<std::uint32_t>(handle), reinterpret_cast<std::uint32_t>(buf), len};
+  const std::uint32_t left = call(kSysWrite, args);
+  return left > len ? 0 : len - left;
+}
+
+bool seek_file(int handle, std::uint32_t pos) {
+  const std::uint32_t args[2] = {static_cast<std::uint32_t>(handle), pos};
+  return call(kSysSeek, args) == 0;
+}
+
+std::int32_t file_length(int handle) {
+  const std::uint32_t args[1] = {static_cast<std::uint32_t>(handle)};
+  return static_cast<std::int32_t>(call(kSysFlen, args));
 }
 
 std::uint32_t time_s() { return call(kSysTime, nullptr); }

@@ -27,4 +27,14 @@ int cmdline(char* buf, std::size_t size);
 std::uint32_t time_s();
 std::uint32_t clock_cs();
 
+// Host files (SYS_OPEN/CLOSE/READ/WRITE/SEEK/FLEN), for the emulated board's flash store
+// (boards/qemu-mps2-an500/semihost_file.hpp). mode is the spec's fopen index: 3 = "r+b",
+// 7 = "w+b". open: a handle >= 0, or -1. read_file/write_file: bytes transferred.
+int open_file(const char* path, std::uint32_t mode);
+bool close_file(int handle);
+std::uint32_t read_file(int handle, void* buf, std::uint32_t len);
+std::uint32_t write_file(int handle, const void* buf, std::uint32_t len);
+bool seek_file(int handle, std::uint32_t pos);
+std::int32_t file_length(int handle);
+
 }  // namespace bf::semihost

@@ -141,3 +141,12 @@ bf_mcu_image(ati_node MEMORY mem_mps2_an500.ld)
 add_test(NAME can_tunnel_ati
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-can-tunnel-ati.sh $<TARGET_FILE:ati_node> ${BF_BELTFORCE})
 set_tests_properties(can_tunnel_ati PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# --- the flash store in a host file (semihosting): a save survives a restart ------------------
+add_executable(store_node ${CMAKE_CURRENT_SOURCE_DIR}/store_node_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/semihost_file.cpp)
+target_link_libraries(store_node PRIVATE bf_firmware bf_board_qemu)
+target_link_options(store_node PRIVATE ${BF_NANO})
+bf_firmware_flags(store_node)
+bf_mcu_image(store_node MEMORY mem_mps2_an500.ld)
+add_test(NAME flash_store_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-flash-store.sh $<TARGET_FILE:store_node>)
+set_tests_properties(flash_store_restart PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)
