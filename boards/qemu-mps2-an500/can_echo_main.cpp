@@ -3,11 +3,15 @@
 // `beltforce can-ping --can udp:...` (through `beltforce can-bridge`) measures round trips and
 // frames cross both ways. Frame 0x7E0 asks for the tunnel's counters, answered as 0x7E1 with
 // four big-endian u16 (saturated): malformed datagrams, lost datagrams, stale datagrams, frames
-// echoed. Exits (status 0) after N echoes when N is given on the semihosting command line.
+// echoed. It also answers RSI on UDP 49152 with a zero correction, as rsi_node does, so both
+// local ports of the one stack are exercised at once (run-can-tunnel.sh step 4). Exits
+// (status 0) after N echoes when N is given on the semihosting command line.
 #include <cstdint>
 
 #include "boards/cortex-m/semihost.hpp"
 #include "boards/qemu-mps2-an500/board_net.hpp"
+#include "firmware/faults/faults.hpp"
+#include "firmware/rsi/rsi_link.hpp"
 
 using namespace bf;
 
@@ -54,6 +58,14 @@ void report(const mps2::BoardCan& can, std::uint32_t echoed) {
   semihost::puts("\n");
 }
 
+void report_rsi(const rsi::LinkCounters& c) {
+  semihost::puts("can-echo: rsi accepted ");
+  semihost::put_dec(c.accepted);
+  semihost::puts(" replies ");
+  semihost::put_dec(c.replies);
+  semihost::puts("\n");
+}
+
 }  // namespace
 
 // WFI between 0.25 ms SysTick wake-ups instead of spinning on the LAN9118 (rsi_node_main.cpp
@@ -71,7 +83,11 @@ int main() {
     return 2;
   }
   mps2::BoardCan& can = net->can;
-  semihost::puts("can-echo: listening on 10.0.2.15:47000\n");
+  static FaultLog faults;
+  rsi::LinkConfig lcfg;
+  lcfg.robot = hal::Endpoint{mps2::kHostIp, 0};
+  static rsi::RsiLink<mps2::BoardUdp> rsi_link(net->udp, lcfg, &faults);
+  semihost::puts("can-echo: listening on 10.0.2.15:47000 (CAN tunnel), 10.0.2.15:49152 (RSI)\n");
   std::uint32_t echoed = 0;
   for (;;) {
     hal::CanFrame f;
@@ -89,6 +105,7 @@ int main() {
         put16(r, 6, echoed);
         (void)can.send(r);
         report(can, echoed);
+        report_rsi(rsi_link.counters());
         continue;
       }
       if (f.id >= 0x7FE) continue;
@@ -99,6 +116,11 @@ int main() {
         return 0;
       }
     }
-    if (!any) asm volatile("wfi");
+    const rsi::PollResult p = rsi_link.poll();
+    if (p.event == rsi::LinkEvent::Packet) {
+      (void)rsi_link.reply(rsi::SenReply{});
+      any = true;
+    }
+    if (!any && p.event == rsi::LinkEvent::Idle) asm volatile("wfi");
   }
 }

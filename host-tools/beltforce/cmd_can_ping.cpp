@@ -20,11 +20,13 @@ constexpr std::uint32_t kStatsRequest = 0x7E0, kStatsReply = 0x7E1;
 
 void usage() {
   std::printf(
-      "usage: beltforce can-ping --can IF [--id ID] [--count N] [--timeout-ms MS] [--min-answers N] [--board-stats]\n"
+      "usage: beltforce can-ping --can IF [--id ID] [--count N] [--timeout-ms MS] [--interval-ms MS] [--min-answers N]\n"
+      "                          [--board-stats]\n"
       "Round trips to an echo node (answers ID with ID+1, same data). IF: SocketCAN name or udp:HOST:PORT.\n"
       "  --id ID          request ID (default 0x321; 0x7E0 is the echo image's counters request)\n"
       "  --count N        requests (default 100)\n"
       "  --timeout-ms MS  wait per request (default 200)\n"
+      "  --interval-ms MS pause after each round trip (default 0)\n"
       "  --min-answers N  answers needed for exit status 0 (default: N)\n"
       "  --board-stats    ask the echo image for its counters and print them\n");
 }
@@ -34,7 +36,7 @@ unsigned be16(const bf::hal::CanFrame& f, int at) { return static_cast<unsigned>
 int run_can_ping(const bf::cli::Args& args) {
   std::string can;
   std::uint32_t id = 0x321;
-  int count = 100, timeout_ms = 200, min_answers = -1;
+  int count = 100, timeout_ms = 200, min_answers = -1, interval_ms = 0;
   bool board_stats = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -50,6 +52,7 @@ int run_can_ping(const bf::cli::Args& args) {
     else if (a == "--count") count = std::stoi(next());
     else if (a == "--timeout-ms") timeout_ms = std::stoi(next());
     else if (a == "--min-answers") min_answers = std::stoi(next());
+    else if (a == "--interval-ms") interval_ms = std::stoi(next());
     else if (a == "--board-stats") board_stats = true;
     else throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
   }
@@ -83,6 +86,14 @@ int run_can_ping(const bf::cli::Args& args) {
       }
       rtt_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       break;
+    }
+    if (interval_ms > 0) {  // keep receiving meanwhile: a keep-alive may be due
+      bf::hal::CanFrame r;
+      const auto until = Clock::now() + std::chrono::milliseconds(interval_ms);
+      while (Clock::now() < until) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+        if (link->receive(r, static_cast<int>(std::max<long long>(left, 1))) && r.id == id + 1) ++late;
+      }
     }
   }
   const int answered = static_cast<int>(rtt_ms.size());
