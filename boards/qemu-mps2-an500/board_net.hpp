@@ -35,6 +35,7 @@ using BoardUdp = net::UdpPort<Lan9118>;
 using BoardCan = net::CanTunnelPort<net::UdpChannel<Lan9118>>;
 static_assert(hal::DatagramPort<BoardUdp>);
 static_assert(hal::CanPort<BoardCan>);
+static_assert(net::cantunnel::kMaxDatagram <= net::kPort2MaxPayload, "a full tunnel datagram must fit the second port's slots");
 
 struct BoardNet {
   Lan9118& eth;

@@ -231,15 +231,20 @@ void UdpStack::on_ipv4(std::span<const std::uint8_t> f) {
     return;
   }
   learn(src, &f[6]);
+  const std::size_t plen = ulen - kUdpHeader;
+  if (plen > slot_bytes(local)) {
+    ++n_.drop_port2_oversize;
+    return;
+  }
   Queue& q = rx_[local];
-  if (q.count == q.slots.size()) {
+  if (q.count == kRxSlots) {
     ++n_.drop_queue_full;
     return;
   }
-  Slot& s = q.slots[(q.head + q.count) % q.slots.size()];
-  s.len = static_cast<std::uint16_t>(ulen - kUdpHeader);
-  copy(s.data.data(), u + kUdpHeader, s.len);
-  s.from = hal::Endpoint{src, be16(u)};
+  const std::size_t i = (q.head + q.count) % kRxSlots;
+  q.len[i] = static_cast<std::uint16_t>(plen);
+  copy(slot_data(local, i), u + kUdpHeader, plen);
+  q.from[i] = hal::Endpoint{src, be16(u)};
   ++q.count;
   ++n_.rx_udp;
 }
@@ -248,16 +253,16 @@ std::int32_t UdpStack::pop(std::size_t local, std::span<std::uint8_t> buf, hal::
   if (local >= kLocalPorts) return -1;
   Queue& q = rx_[local];
   if (q.count == 0) return 0;
-  Slot& s = q.slots[q.head];
-  q.head = (q.head + 1) % q.slots.size();
+  const std::size_t i = q.head;
+  q.head = (q.head + 1) % kRxSlots;
   --q.count;
-  if (s.len > buf.size()) {
+  if (q.len[i] > buf.size()) {
     ++n_.drop_too_big;
     return -1;
   }
-  copy(buf.data(), s.data.data(), s.len);
-  from = s.from;
-  return static_cast<std::int32_t>(s.len);
+  copy(buf.data(), slot_data(local, i), q.len[i]);
+  from = q.from[i];
+  return static_cast<std::int32_t>(q.len[i]);
 }
 
 std::size_t UdpStack::build(std::span<const std::uint8_t> payload, const hal::Endpoint& to, std::span<std::uint8_t> frame,

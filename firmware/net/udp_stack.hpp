@@ -8,7 +8,8 @@
 //             broadcast/multicast and other protocols dropped;
 //   UDP       checksum verified when present (RFC 768: 0 = none), computed on send; only our
 //             ports are delivered, each into its own queue of kRxSlots datagrams (full queue: the
-//             newest is dropped and counted), so traffic on one port never crowds out the other.
+//             newest is dropped and counted), so traffic on one port never crowds out the other;
+//             the second port takes datagrams up to kPort2MaxPayload bytes.
 // Anything else is dropped with its own counter (NetCounters): counted, never fatal.
 // Byte order: network (big-endian) on the wire, host order in Endpoint and NetConfig.
 #pragma once
@@ -31,6 +32,10 @@ inline constexpr std::size_t kMaxPayload = kMtu - kIpHeader - kUdpHeader;  // 14
 inline constexpr std::size_t kArpEntries = 4;
 inline constexpr std::size_t kRxSlots = 2;
 inline constexpr std::size_t kLocalPorts = 2;  // index 0: udp_port, 1: udp_port2
+// The second port's datagrams are small (the CAN tunnel's are at most 213 bytes): its slots hold
+// 256 bytes, so a board that does not use it (NUCLEO) pays 0.5 KiB of RAM, not 3 KiB. A larger
+// datagram for it is dropped and counted (drop_port2_oversize).
+inline constexpr std::size_t kPort2MaxPayload = 256;
 
 struct ArpEntry {
   std::uint32_t ip = 0;
@@ -61,6 +66,7 @@ struct NetCounters {
   std::uint32_t drop_udp_length = 0;
   std::uint32_t drop_port = 0;          // UDP to another port
   std::uint32_t drop_queue_full = 0;
+  std::uint32_t drop_port2_oversize = 0;  // a datagram for udp_port2 larger than kPort2MaxPayload
   std::uint32_t drop_too_big = 0;       // receive() buffer too small: dropped, never half-used
   std::uint32_t tx_no_route = 0;        // send_to an address without ARP entry
   std::uint32_t tx_errors = 0;          // the MAC refused the frame
@@ -103,21 +109,23 @@ class UdpStack {
   void on_ipv4(std::span<const std::uint8_t> f);
   void learn(std::uint32_t ip, const std::uint8_t* mac);
 
-  struct Slot {
-    std::array<std::uint8_t, kMaxPayload> data{};
-    std::uint16_t len = 0;
-    hal::Endpoint from{};
-  };
   NetConfig cfg_;
   NetCounters n_{};
   std::array<ArpEntry, kArpEntries> arp_{};
   std::size_t arp_next_ = 0;  // round-robin replacement among learned entries
   struct Queue {
-    std::array<Slot, kRxSlots> slots{};
+    std::array<std::uint16_t, kRxSlots> len{};
+    std::array<hal::Endpoint, kRxSlots> from{};
     std::size_t head = 0, count = 0;
   };
   std::uint16_t port_of(std::size_t local) const { return local == 0 ? cfg_.udp_port : local == 1 ? cfg_.udp_port2 : 0; }
+  std::size_t slot_bytes(std::size_t local) const { return local == 0 ? kMaxPayload : kPort2MaxPayload; }
+  std::uint8_t* slot_data(std::size_t local, std::size_t i) {
+    return local == 0 ? &rx0_[i * kMaxPayload] : &rx1_[i * kPort2MaxPayload];
+  }
   std::array<Queue, kLocalPorts> rx_{};
+  std::array<std::uint8_t, kRxSlots * kMaxPayload> rx0_{};
+  std::array<std::uint8_t, kRxSlots * kPort2MaxPayload> rx1_{};
   std::uint16_t ip_id_ = 0;
 };
 

@@ -338,6 +338,21 @@ TEST(UdpStack, SecondPortHasItsOwnQueueAndSendsFromItsOwnPort) {
   LONGS_EQUAL(kRsiPort, udp_src_port(g_reply.data()));
 }
 
+TEST(UdpStack, SecondPortDropsDatagramsAboveItsSlotSize) {
+  UdpStack s(two_port_config());
+  static std::array<char, kPort2MaxPayload + 1> big{};
+  std::size_t n = robot_frame(big.data(), big.size(), kTunnelPort);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(1, s.counters().drop_port2_oversize);
+  n = robot_frame(big.data(), kPort2MaxPayload, kTunnelPort);  // exactly the slot: delivered
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  hal::Endpoint from;
+  LONGS_EQUAL(static_cast<long>(kPort2MaxPayload), s.pop(1, g_buf, from));
+  n = robot_frame(big.data(), big.size(), kRsiPort);  // the first port takes full-size datagrams
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);
+  LONGS_EQUAL(static_cast<long>(big.size()), s.pop(0, g_buf, from));
+}
+
 TEST(UdpStack, AnUnconfiguredSecondPortNeitherReceivesNorSends) {
   UdpStack s(our_config());  // udp_port2 = 0
   std::size_t n = robot_frame("x", 1, 0);  // a datagram to port 0 must not match "no port"
