@@ -118,7 +118,8 @@ bf_mcu_image(rsi_node MEMORY mem_mps2_an500.ld)
 
 # --- CAN over the emulated LAN9118 (CAN tunnel in UDP; docs/emulated-mcu.md) -----------------
 # The board's CAN port (board_net.*) and an echo image proving it against the host's tools.
-add_library(bf_board_net_qemu STATIC ${CMAKE_CURRENT_SOURCE_DIR}/board_net.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lan9118.cpp)
+add_library(bf_board_net_qemu STATIC ${CMAKE_CURRENT_SOURCE_DIR}/board_net.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lan9118.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/board_time.cpp ${CMAKE_CURRENT_SOURCE_DIR}/semihost_file.cpp)
 target_link_libraries(bf_board_net_qemu PUBLIC bf_firmware bf_cortex_m)
 bf_firmware_flags(bf_board_net_qemu)
 add_executable(can_echo ${CMAKE_CURRENT_SOURCE_DIR}/can_echo_main.cpp)
@@ -150,3 +151,13 @@ bf_firmware_flags(store_node)
 bf_mcu_image(store_node MEMORY mem_mps2_an500.ld)
 add_test(NAME flash_store_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-flash-store.sh $<TARGET_FILE:store_node>)
 set_tests_properties(flash_store_restart PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# The firmware's CANopen node on the tunnel + flash file: `beltforce param --can udp:` against the
+# board, a save surviving a restart (run-can-param.sh). Until the runtime's QEMU image replaces it.
+add_executable(param_node ${CMAKE_CURRENT_SOURCE_DIR}/param_node_main.cpp)
+target_link_libraries(param_node PRIVATE bf_board_net_qemu bf_firmware bf_board_qemu)
+target_link_options(param_node PRIVATE ${BF_NANO})
+bf_firmware_flags(param_node)
+bf_mcu_image(param_node MEMORY mem_mps2_an500.ld)
+add_test(NAME can_tunnel_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-can-param.sh $<TARGET_FILE:param_node> ${BF_BELTFORCE})
+set_tests_properties(can_tunnel_param PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)

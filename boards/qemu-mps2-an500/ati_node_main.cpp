@@ -12,6 +12,7 @@
 
 #include "boards/cortex-m/semihost.hpp"
 #include "boards/qemu-mps2-an500/board_net.hpp"
+#include "boards/qemu-mps2-an500/board_time.hpp"
 #include "firmware/faults/faults.hpp"
 #include "firmware/sensing/ati_driver.hpp"
 
@@ -19,20 +20,7 @@ using namespace bf;
 
 namespace {
 
-constexpr std::uint32_t kSysTickHz = 25'000'000;  // mps2-an500 SYSCLK (QEMU's model)
-constexpr std::uint32_t kReload = kSysTickHz / 4000;  // 0.25 ms ticks
-volatile std::uint64_t g_ticks = 0;
-
-// Monotonic ns: whole ticks from the interrupt plus the elapsed part of the current one (read
-// twice around the counter so a wrap between the reads is not mistaken).
-std::uint64_t now_ns() {
-  volatile const std::uint32_t& cvr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E018);
-  for (;;) {
-    const std::uint64_t t0 = g_ticks;
-    const std::uint32_t c = cvr;
-    if (g_ticks == t0) return t0 * 250'000u + static_cast<std::uint64_t>(kReload - 1 - c) * 40u;  // 40 ns per cycle
-  }
-}
+using mps2::now_ns;
 
 std::uint32_t parse_count() {
   char line[64];
@@ -55,12 +43,8 @@ void put_signed(std::int64_t v) {
 
 }  // namespace
 
-extern "C" void SysTick_Handler() { g_ticks = g_ticks + 1; }
-
 int main() {
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000E014) = kReload - 1;  // SYST_RVR
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000E018) = 0;            // SYST_CVR
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000E010) = 7;  // CLKSOURCE | TICKINT | ENABLE
+  mps2::systick_start();
   std::uint32_t want = parse_count();
   if (want == 0) want = 500;
   mps2::BoardNet* net = mps2::board_net_init();

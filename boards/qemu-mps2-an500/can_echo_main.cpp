@@ -10,6 +10,7 @@
 
 #include "boards/cortex-m/semihost.hpp"
 #include "boards/qemu-mps2-an500/board_net.hpp"
+#include "boards/qemu-mps2-an500/board_time.hpp"
 #include "firmware/faults/faults.hpp"
 #include "firmware/rsi/rsi_link.hpp"
 
@@ -17,7 +18,6 @@ using namespace bf;
 
 namespace {
 
-constexpr std::uint32_t kSysTickHz = 25'000'000;  // mps2-an500 SYSCLK (QEMU's model)
 constexpr std::uint32_t kStatsRequest = 0x7E0, kStatsReply = 0x7E1;
 
 std::uint32_t parse_count() {
@@ -68,14 +68,8 @@ void report_rsi(const rsi::LinkCounters& c) {
 
 }  // namespace
 
-// WFI between 0.25 ms SysTick wake-ups instead of spinning on the LAN9118 (rsi_node_main.cpp
-// says why: a guest polling MMIO without pause starves QEMU's I/O thread).
-extern "C" void SysTick_Handler() {}
-
 int main() {
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000E014) = kSysTickHz / 4000 - 1;  // SYST_RVR
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000E018) = 0;                      // SYST_CVR
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000E010) = 7;  // CLKSOURCE | TICKINT | ENABLE
+  mps2::systick_start();  // idle in WFI between 0.25 ms wake-ups (board_time.cpp says why)
   const std::uint32_t stop_after = parse_count();
   mps2::BoardNet* net = mps2::board_net_init();
   if (net == nullptr) {
