@@ -14,6 +14,8 @@
 #      beltforce; skipped without it): CAN over the emulated LAN9118 (docs/emulated-mcu.md)
 #        can_tunnel_echo   can_echo.elf <-> can-bridge <-> can-ping: round trips, garbage and loss
 #        can_tunnel_ati    ati_node.elf (firmware ATI driver) <-> can-bridge <-> sim sensor
+#        can_tunnel_param  param_node.elf (CANopen node, flash file) <-> can-bridge <-> beltforce param
+#        flash_store_restart  store_node.elf: the flash store in a host file survives a restart
 #   5. when a host beltforce CLI exists (BF_BELTFORCE, or build/host/bin/beltforce): the RSI path on
 #      the target ISA, run-rsi-lan9118.sh (robot emulator <-> rsi_node.elf over QEMU's LAN9118).
 #      Real time under TCG on a shared machine gives late replies, so its verdict is printed but
