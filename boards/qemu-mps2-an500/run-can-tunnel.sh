@@ -65,10 +65,10 @@ stop_bridge
 grep -q "malformed 1," "$DIR/bridge1.log" || fail "bridge did not count its garbage: $(cat "$DIR/bridge1.log")"
 cat "$DIR/bridge1.log"
 
-# 3. a lossy link towards the board
+# 3. a lossy link towards the board (800 ms per request: a TCG stall must not pass for a loss)
 start_bridge "$DIR/bridge2.log" --lose-every 10
 sleep 0.3
-"$BELTFORCE" can-ping --can udp:127.0.0.1:$BRIDGE --count 100 --timeout-ms 300 --min-answers 90 --board-stats |
+"$BELTFORCE" can-ping --can udp:127.0.0.1:$BRIDGE --count 100 --timeout-ms 800 --min-answers 90 --board-stats |
   tee "$DIR/ping2.log" || fail "lossy round trips"
 grep -q "answered 90 lost 10" "$DIR/ping2.log" || fail "expected exactly the 10 injected losses"
 grep -q "board: malformed 3 lost 10 " "$DIR/ping2.log" || fail "board's loss count: $(grep board: "$DIR/ping2.log")"
