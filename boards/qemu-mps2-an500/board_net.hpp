@@ -3,7 +3,7 @@
 //   udp_port  49152  RSI (the robot's datagrams; hal::DatagramPort = `udp`)
 //   udp_port2 47000  the CAN tunnel (firmware/net/can_tunnel.hpp; hal::CanPort = `can`)
 // mps2-an500 has no CAN controller: CAN frames travel in UDP to the host's `beltforce can-bridge`
-// (docs/emulated-mcu.md). The CAN port learns its peer from the first good datagram (the bridge,
+// (docs/emulated-mcu.md). The CAN port answers the sender of the latest good datagram (the bridge,
 // seen as 10.0.2.2 through QEMU's port forward); until then frames it sends are lost, as on an
 // empty bus. Slirp's fixed addresses: the guest is 10.0.2.15, the host 10.0.2.2.
 //
