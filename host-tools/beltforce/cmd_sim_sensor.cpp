@@ -1,6 +1,7 @@
 // `beltforce sim sensor`: the ATI NETCANOEM emulator (host-tools/lib/emulators).
 //   --can IFACE : answers on a SocketCAN interface (e.g. vcan0) in real time, as a board would, so
-//                 beltforced or candump/cansend can talk to it;
+//                 beltforced or candump/cansend can talk to it; or on a CAN tunnel udp:HOST:PORT
+//                 (the emulated board or a `beltforce can-bridge`, docs/emulated-mcu.md);
 //   --virtual   : runs the firmware driver against the emulator on hal/virtual in virtual time and
 //                 prints the achieved sample rate, the counted faults and the conversion error
 //                 against double (a self-test of the firmware sensing path, no OS CAN needed).
@@ -18,6 +19,7 @@
 #include "firmware/sensing/ati_driver.hpp"
 #include "hal/virtual/virtual_can.hpp"
 #include "host-tools/beltforce/sim_dispatch.hpp"
+#include "host-tools/lib/can_tunnel/udp_can_port.hpp"
 #include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
 #if __has_include("hal/linux/socketcan_port.hpp")
 #include "hal/linux/socketcan_port.hpp"
@@ -36,6 +38,7 @@ struct Options {
   double sine_amp = 0, sine_hz = 0;
   double duration_s = 1.0;  // 0 = forever (CAN mode)
   double load_at_s = 0.5;   // virtual: the load appears then (the tare, 256 samples, happens before, in free air)
+  bool load_at_given = false;  // CAN: unloaded until --load-at when it is given, loaded from the start otherwise
   double rate_hz = 1000;
   std::string inject;  // kind[:value]
   double inject_at_s = -1;
@@ -72,13 +75,14 @@ void usage() {
   std::printf(
       "usage: beltforce sim sensor (--can IFACE | --virtual) [options]\n"
       "ATI F/T sensor behind a NETCANOEM board (manual 9610-05-1030), Mini45-like calibration.\n"
-      "  --can IFACE        answer on SocketCAN (e.g. vcan0), real time\n"
+      "  --can IFACE        answer on SocketCAN (e.g. vcan0) or a CAN tunnel udp:HOST:PORT, real time\n"
       "  --virtual          firmware driver vs emulator on the in-process bus, virtual time; prints figures\n"
       "  --base ID          base ID at power-up (default 0x20; IDs base<<4 | opcode)\n"
       "  --baud-code C      bit rate 2 Mbit/s / (C+1) for the bus-time model (default 1 = 1 Mbit/s)\n"
       "  --fw MAJ.MIN       firmware version reported (default 3.8; < 3.7: no counts/unit codes)\n"
       "  --load Fx,Fy,Fz,Tx,Ty,Tz   constant wrench in N, N*m (sensor frame)\n"
-      "  --load-at S        virtual: load applied from S (default 0.5 s; tare at start-up, unloaded)\n"
+      "  --load-at S        load applied from S (virtual: default 0.5 s, tare at start-up, unloaded;\n"
+      "                     CAN: from the start unless given, so a board can tare in free air first)\n"
       "  --sine AMP,HZ      adds AMP*sin(2 pi HZ t) newtons on Fz\n"
       "  --noise COUNTS     gage noise, rms counts (default 1.5)\n"
       "  --no-timing        answer at once instead of modelling bus and turnaround time\n"
@@ -168,14 +172,11 @@ int run_virtual(const Options& o) {
   return 0;
 }
 
-int run_can(const Options& o) {
-#ifdef BF_HAVE_SOCKETCAN
-  bf::hal::SocketCanPort port;
-  if (!port.open(o.can)) {
-    std::fprintf(stderr, "sim sensor: cannot open %s: %s\n", o.can.c_str(), port.error().c_str());
-    return 1;
-  }
-  bf::emulators::AtiSensorEmulator emu(o.emu, [&o](double t) { return load_at(o, t); });
+// Answers on any CanPort in real time until the duration ends.
+template <bf::hal::CanPort Port>
+int serve(Port& port, const Options& o) {
+  bf::emulators::AtiSensorEmulator emu(
+      o.emu, [&o](double t) { return o.load_at_given && t < o.load_at_s ? WrenchSi{} : load_at(o, t); });
   apply_injection(o.inject, emu.faults());
   std::printf("ATI NETCANOEM emulator on %s: base 0x%02X (IDs 0x%03X-0x%03X), serial %s, fw %u.%u\n", o.can.c_str(),
               o.emu.base_id, o.emu.base_id << 4, (o.emu.base_id << 4) | 0xF, o.emu.serial.c_str(), o.emu.firmware.major,
@@ -192,6 +193,24 @@ int run_can(const Options& o) {
   std::printf("requests %u  SG answers %u  ignored %u  resets %u\n", emu.stats().requests, emu.stats().sg_answers,
               emu.stats().ignored, emu.stats().resets);
   return 0;
+}
+
+int run_can(const Options& o) {
+  if (bf::cantunnel_host::is_udp_spec(o.can)) {
+    bf::cantunnel_host::UdpCanPort port;
+    if (!port.open(o.can)) {
+      std::fprintf(stderr, "sim sensor: cannot open %s: %s\n", o.can.c_str(), port.error().c_str());
+      return 1;
+    }
+    return serve(port, o);
+  }
+#ifdef BF_HAVE_SOCKETCAN
+  bf::hal::SocketCanPort port;
+  if (!port.open(o.can)) {
+    std::fprintf(stderr, "sim sensor: cannot open %s: %s\n", o.can.c_str(), port.error().c_str());
+    return 1;
+  }
+  return serve(port, o);
 #else
   (void)o;
   std::fprintf(stderr, "sim sensor: built without hal/linux SocketCAN\n");
@@ -238,7 +257,10 @@ int run_sim_sensor(const bf::cli::Args& args) {
     } else if (a == "--noise") o.emu.noise_rms_counts = std::stod(next());
     else if (a == "--no-timing") o.emu.model_bus_timing = false;
     else if (a == "--duration") o.duration_s = std::stod(next());
-    else if (a == "--load-at") o.load_at_s = std::stod(next());
+    else if (a == "--load-at") {
+      o.load_at_s = std::stod(next());
+      o.load_at_given = true;
+    }
     else if (a == "--rate") o.rate_hz = std::stod(next());
     else if (a == "--inject") o.inject = next();
     else if (a == "--inject-at") o.inject_at_s = std::stod(next());
