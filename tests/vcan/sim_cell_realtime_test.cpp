@@ -87,23 +87,26 @@ Attempt run_once(const std::string& ifname, int n) {
 }  // namespace
 
 TEST(SimCellRealtime, ShortPassAgainstBeltforcedHoldsTheForce) {
-  // An emulated machine stalls now and then (the whole guest stops for tens or hundreds of ms on
-  // a loaded host); a run whose stall watch saw more than 100 ms (8 robot cycles) without the CPU
-  // says how slow the emulator was, not how the product works: it is run again, up to 3 times.
-  // Every assertion below holds on the first run that was not stalled; when all 3 were, only the
-  // outcome that no stall excuses is asserted (beltforced ran and stopped cleanly), and the test
-  // says so.
-  constexpr double kStallMs = 100.0;
+  // An emulated machine is sometimes too slow to judge the product by: the whole guest stops for
+  // tens or hundreds of ms on a loaded host, or runs at a fraction of its speed for seconds. Two
+  // measures of the emulator's own timing, not beltforced's, tell such a run: the stall watch (a
+  // top-priority 1 ms sleeper) saw more than 100 ms (8 robot cycles) without the CPU, or the
+  // robot emulator itself could not send on time (its own slips) in more than 2 % of the cycles
+  // (a good run: 0-2 of ~380). Such a run is repeated, up to 3 times. Every assertion below holds
+  // on the first run that was not disturbed; when all 3 were, only what no slowness excuses is
+  // asserted (beltforced ran and stopped cleanly, no hang), and the test says so.
+  constexpr double kStallMs = 100.0, kSlipShare = 0.02;
   const std::string k = "dual-sg.";
   Attempt a;
   bool stalled = true;
   for (int n = 1; n <= 3 && stalled; ++n) {
     if (n > 1) bf::vcan_test::run("rm -rf '" + a.out + "'");
     a = run_once(ifname, n);
-    const double stall = a.kv.count(k + "max_stall_ms") ? std::stod(a.kv[k + "max_stall_ms"]) : 0.0;
-    stalled = stall > kStallMs;
-    std::printf("\n  run %d: exit %d, longest machine stall %.0f ms%s\n", n, a.rc, stall,
-                stalled ? " (> 100 ms: an emulator stall, not a verdict)" : "");
+    auto num = [&](const char* key) { return a.kv.count(k + key) ? std::stod(a.kv[k + key]) : 0.0; };
+    const double stall = num("max_stall_ms"), slips = num("robot_slips"), cycles = num("robot_cycles");
+    stalled = stall > kStallMs || slips > kSlipShare * cycles;
+    std::printf("\n  run %d: exit %d, longest machine stall %.0f ms, robot emulator slips %.0f of %.0f cycles%s\n", n, a.rc,
+                stall, slips, cycles, stalled ? " (the emulator was too slow: not a verdict)" : "");
   }
   const std::string& log = a.log;
   std::printf("\n%s", log.substr(log.find("## Real time") == std::string::npos ? 0 : log.find("## Real time")).c_str());
@@ -111,7 +114,7 @@ TEST(SimCellRealtime, ShortPassAgainstBeltforcedHoldsTheForce) {
   CHECK_TEXT(!kv.empty(), ("no " + a.out + "/realtime.txt\n" + log).c_str());
   STRCMP_EQUAL("0", kv[k + "beltforced_exit"].c_str());
   if (stalled) {
-    std::printf("  NOT ASSERTED: the pass (3 runs, each with a machine stall > 100 ms)\n");
+    std::printf("  NOT ASSERTED: the pass (3 runs, each on a too slow emulator)\n");
     bf::vcan_test::run("rm -rf '" + a.out + "'");
     return;
   }

@@ -508,6 +508,7 @@ std::string realtime_keyvalues(const std::vector<RunResult>& runs, const std::ve
       << k << "robot_stop=" << f.robot_stop << "\n"
       << k << "robot_cycles=" << f.robot_cycles << "\n"
       << k << "robot_late=" << f.robot_late << "\n"
+      << k << "robot_slips=" << f.robot_slips << "\n"
       << k << "rtt_p99_us=" << f.rtt_p99_us << "\n"
       << k << "beltforced_cycles=" << f.loop_cycles << "\n"
       << k << "beltforced_late_replies=" << f.loop_late << "\n"
