@@ -59,8 +59,16 @@ class Nmt {
   bool poll_heartbeat(std::uint64_t now_ns, std::uint16_t period_ms, hal::CanFrame& tx) {
     if (bootup_pending_) {
       bootup_pending_ = false;
+      hb_period_ms_ = period_ms;
       next_hb_ns_ = now_ns + std::uint64_t{period_ms} * 1000000u;
       return make(tx, 0x00);
+    }
+    // A new producer time (0x1017 is live) takes effect at once: the next heartbeat is due within
+    // the new period from now, never at the end of the old, longer one.
+    if (period_ms != hb_period_ms_) {
+      hb_period_ms_ = period_ms;
+      const std::uint64_t due = now_ns + std::uint64_t{period_ms} * 1000000u;
+      if (due < next_hb_ns_) next_hb_ns_ = due;
     }
     if (period_ms == 0 || now_ns < next_hb_ns_) return false;
     // Catch up without a burst after a long gap: schedule from now if we fell behind a period.
@@ -82,6 +90,7 @@ class Nmt {
   NmtState state_ = NmtState::Initialising;
   bool bootup_pending_ = false;
   std::uint64_t next_hb_ns_ = 0;
+  std::uint16_t hb_period_ms_ = 0;
 };
 
 }  // namespace bf::canopen

@@ -28,7 +28,7 @@ const char* kUsage =
     "  --out DIR         where traces, plots and summary.md go (default: out/cell)\n"
     "  --controllers L   comma list of dual, fc1, traditional, pid_a, pid_b (overrides the scenario)\n"
     "  --speed-gain X    on, off or both (overrides the scenario)\n"
-    "  --model M         firmware (default): app::Cell, ATI driver on virtual CAN vs the NETCANOEM\n"
+    "  --model M         firmware (default): the runtime + CANopen node, ATI driver on virtual CAN vs the NETCANOEM\n"
     "                    emulator, RSI link vs the KUKA emulator; direct: the cell loop called directly\n"
     "Real time (beltforced as a separate process, over SocketCAN and UDP; needs a CAN interface):\n"
     "  --realtime        start beltforced, play robot (UDP 127.0.0.1, RSI cycle of the scenario), sensor (CAN)\n"

@@ -1,4 +1,5 @@
-// The whole cell on the virtual HAL, end to end: app::Cell with the real ATI driver on a
+// The whole cell on the virtual HAL, end to end: runtime::CellRuntime (tests/host/runtime_rig.hpp:
+// the CANopen node on the bus, commands as SDO writes) with the real ATI driver on a
 // VirtualCanBus talking to the NETCANOEM emulator, the real RSI link on a VirtualDatagramNet
 // answering the KUKA robot emulator (lockstep, 4 ms cycles), gravity compensation in between.
 // The contact is a spring between the robot's actual Z and a belt surface below the start pose;
@@ -11,13 +12,8 @@
 #include <optional>
 #include <string>
 
-#include "firmware/app/cell.hpp"
+#include "tests/host/runtime_rig.hpp"
 #include "firmware/sensing/frames.hpp"
-#include "hal/virtual/virtual_can.hpp"
-#include "hal/virtual/virtual_clock.hpp"
-#include "hal/virtual/virtual_datagram.hpp"
-#include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
-#include "host-tools/lib/emulators/robot_emulator.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -26,103 +22,7 @@ using namespace bf::app;
 
 namespace {
 
-constexpr hal::Endpoint kRobot{0x0A000002, 49152};  // 10.0.0.2
-constexpr hal::Endpoint kCell{0x0A000001, 49152};   // 10.0.0.1
-constexpr std::uint64_t kSubstepNs = 100'000;       // main loop: poll every 0.1 ms
-constexpr int kSubsteps = 40;                       // per 4 ms RSI cycle
-
-using TheCell = Cell<hal::VirtualCanPort, hal::VirtualDatagramPort, hal::VirtualClock>;
-
-struct World {
-  double stiffness_n_per_mm = 15.0;
-  double surface_z_mm = 799.0;  // the robot starts at Z 800, 1 mm above the belt
-  double extra_n = 0.0;         // a disturbance force added to the contact (N)
-  double contact_n(double z) const { return stiffness_n_per_mm * std::max(0.0, surface_z_mm - z) + (z < surface_z_mm ? extra_n : 0.0); }
-};
-
-struct Rig {
-  hal::VirtualClock clock;
-  std::unique_ptr<hal::VirtualCanBus> bus = std::make_unique<hal::VirtualCanBus>();
-  std::unique_ptr<hal::VirtualDatagramNet> net = std::make_unique<hal::VirtualDatagramNet>();
-  hal::VirtualCanPort* cell_can = nullptr;
-  hal::VirtualCanPort* sensor_can = nullptr;
-  hal::VirtualDatagramPort* cell_udp = nullptr;
-  hal::VirtualDatagramPort* robot_udp = nullptr;
-  World world;
-  emu::RobotEmulator robot{emu::RobotEmulatorConfig{}};
-  std::unique_ptr<emulators::AtiSensorEmulator> sensor;
-  std::unique_ptr<TheCell> cell;
-  bool robot_sends = true;
-  double true_force = 0;
-
-  explicit Rig(CellConfig cfg = default_cell_config()) {
-    cell_can = bus->attach();
-    sensor_can = bus->attach();
-    cell_udp = net->bind(kCell);
-    robot_udp = net->bind(kRobot);
-    cfg.rsi.robot = kRobot;
-    cfg.contact_stiffness_n_per_mm = q16::from_double(world.stiffness_n_per_mm);
-    // The wrench the sensor sees: the belt pushes the blade along +Z of the base (Z_T = +Z here),
-    // turned into the sensor frame of the robot's present orientation (R_s = R(A,B,C), R_fs = I).
-    sensor = std::make_unique<emulators::AtiSensorEmulator>(emulators::AtiEmulatorConfig{}, [this](double) {
-      const auto& p = robot.actual();
-      true_force = world.contact_n(p[2]);
-      const Rot3 r = sensing::rot_from_kuka_abc(q16::from_double(p[3]), q16::from_double(p[4]), q16::from_double(p[5]));
-      emulators::WrenchSi w{};
-      for (int i = 0; i < 3; ++i) w[static_cast<std::size_t>(i)] = r.m[2][static_cast<std::size_t>(i)].to_double() * true_force;  // R^T (0,0,F)
-      return w;
-    });
-    CHECK(validate(cfg) == Fault::None);
-    cell = std::make_unique<TheCell>(*cell_can, *cell_udp, clock, cfg);
-    cell->start();
-  }
-
-  // One 4 ms RSI cycle: the robot's packet, 40 main-loop passes, the reply, the robot's cycle end.
-  void cycle() {
-    if (robot_sends && robot.running()) {
-      const std::string pkt = robot.next_packet();
-      robot_udp->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), kCell);
-    }
-    for (int i = 0; i < kSubsteps; ++i) {
-      clock.advance_ns(kSubstepNs);
-      sensor->pump(*sensor_can, clock.now_ns());
-      cell->poll();
-      cell->on_datagram();
-    }
-    std::array<std::uint8_t, 2048> buf{};
-    hal::Endpoint from{};
-    std::int32_t n;
-    while ((n = robot_udp->receive(std::span<std::uint8_t>(buf), from)) > 0)
-      robot.on_reply(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
-    if (robot_sends && robot.running()) robot.end_cycle();
-  }
-  void run_ms(int ms) {
-    for (int i = 0; i < ms / 4; ++i) cycle();
-  }
-  template <class Pred>
-  int run_until(Pred pred, int max_cycles) {
-    int n = 0;
-    while (!pred() && n < max_cycles) {
-      cycle();
-      ++n;
-    }
-    return n;
-  }
-  CellState state() const { return cell->loop_state().sm.state; }
-
-  // Start-up, tare, enable, approach, contact.
-  void to_force() {
-    run_ms(300);
-    CHECK(cell->driver().core().state() == sensing::ati::AtiState::Running);
-    CHECK(cell->command({CommandKind::Tare, {}}));
-    run_ms(400);
-    CHECK(cell->driver().core().bias().captured);
-    CHECK(cell->command({CommandKind::Enable, q16::one()}));
-    CHECK(cell->command({CommandKind::Approach, {}}));
-    run_until([&] { return state() == CellState::Force; }, 1000);
-    CHECK(state() == CellState::Force);
-  }
-};
+using testrig::Rig;
 
 struct Band {
   double min = 1e9, max = -1e9, sq = 0;
@@ -137,7 +37,7 @@ TEST_GROUP(CellIntegration){};
 
 TEST(CellIntegration, EndToEndApproachForceRetractOnVirtualHal) {
   Rig r;
-  r.to_force();
+  CHECK(r.to_force());
   const double z_contact = r.robot.actual()[2];
   r.run_ms(1500);  // ramp 2 -> 15 N at 20 N/s and settle
   Band b;
@@ -148,7 +48,7 @@ TEST(CellIntegration, EndToEndApproachForceRetractOnVirtualHal) {
   std::printf("\n[cell_integration] virtual HAL, emulated ATI + KUKA, F_ref 15 N, 1 s steady: true force error "
               "%.3f..%.3f N, rms %.3f N; cell's compensated F_n %.3f N; packets %u, late %llu, loop max %u us\n",
               b.min, b.max, b.rms(), r.cell->last_output().f_normal_n.to_double(), r.cell->counters().packets,
-              static_cast<unsigned long long>(r.robot.counters().late), r.cell->counters().loop_max_us);
+              static_cast<unsigned long long>(r.robot.counters().late), r.cell->counters().step_max_us);
   CHECK(b.max < 0.5 && b.min > -0.5);
   CHECK(r.robot.running());
   CHECK_EQUAL(0u, r.robot.counters().late);
@@ -167,7 +67,7 @@ TEST(CellIntegration, EndToEndApproachForceRetractOnVirtualHal) {
 
 TEST(CellIntegration, ReferenceChangeRampsAndOutOfRangeIsRefused) {
   Rig r;
-  r.to_force();
+  CHECK(r.to_force());
   r.run_ms(1500);
   CHECK(!r.cell->command({CommandKind::SetForceRef, q16::from_int(35)}));
   CHECK_EQUAL(1u, r.cell->faults().count(Fault::ReferenceOutOfRange));
@@ -181,7 +81,7 @@ TEST(CellIntegration, ReferenceChangeRampsAndOutOfRangeIsRefused) {
 
 TEST(CellIntegration, SilentSensorInForceRetracts) {
   Rig r;
-  r.to_force();
+  CHECK(r.to_force());
   r.run_ms(500);
   r.sensor->faults().no_answer = emulators::AtiFaultInjection::kForever;
   const double z0 = r.robot.actual()[2];
@@ -197,7 +97,7 @@ TEST(CellIntegration, SilentSensorInForceRetracts) {
 TEST(CellIntegration, CriticalStatusAndSaturationRetract) {
   {
     Rig r;
-    r.to_force();
+    CHECK(r.to_force());
     r.sensor->faults().status_bits = sensing::ati::status::kSupplyLow;
     r.run_until([&] { return r.state() == CellState::Fault; }, 100);
     CHECK(r.cell->faults().latched() == Fault::SensorCriticalStatus);
@@ -205,7 +105,7 @@ TEST(CellIntegration, CriticalStatusAndSaturationRetract) {
   }
   {
     Rig r;
-    r.to_force();
+    CHECK(r.to_force());
     r.sensor->faults().saturate_gage = 2;
     r.run_until([&] { return r.state() == CellState::Fault; }, 100);
     CHECK(r.cell->faults().latched() == Fault::GageSaturated);
@@ -215,7 +115,7 @@ TEST(CellIntegration, CriticalStatusAndSaturationRetract) {
 
 TEST(CellIntegration, ForceAboveLimitRetractsOffTheBelt) {
   Rig r;
-  r.to_force();
+  CHECK(r.to_force());
   r.run_ms(1000);
   r.world.extra_n = 40.0;  // a knock: 15 + 40 N
   r.run_until([&] { return r.state() == CellState::Fault; }, 100);
@@ -231,7 +131,7 @@ TEST(CellIntegration, ForceAboveLimitRetractsOffTheBelt) {
 
 TEST(CellIntegration, RobotSilentWhileCorrectingHolds) {
   Rig r;
-  r.to_force();
+  CHECK(r.to_force());
   r.run_ms(500);
   r.robot_sends = false;
   r.run_ms(40);  // 10 cycles without a packet, limit 5
@@ -241,20 +141,21 @@ TEST(CellIntegration, RobotSilentWhileCorrectingHolds) {
 }
 
 TEST(CellIntegration, CommandsAndStatusForTheParameterService) {
-  static_assert(params::CellLink<TheCell>);
   Rig r;
   r.run_ms(300);
-  CHECK(!r.cell->command({CommandKind::Approach, {}}));  // not enabled
-  CHECK(r.cell->command({CommandKind::Enable, q16::one()}));
-  CHECK(r.cell->command({CommandKind::Approach, {}}));
+  CHECK(r.sdo_write(0x2011, 0, 1, 1) == 0x08000022);  // approach: not enabled
+  CHECK(r.sdo_write(0x2010, 0, 1, 1) == 0);
+  CHECK(r.sdo_write(0x2011, 0, 1, 1) == 0);
   const params::CellStatus st = r.cell->status();
   CHECK(st.state == CellState::Approach && st.correcting);
-  CellConfig c = r.cell->config();
-  c.f_ref_n = q16::from_int(10);
-  CHECK(r.cell->configure(c) == Fault::ParameterLocked);  // not while correcting
-  CHECK(r.cell->command({CommandKind::Retract, {}}));
+  CHECK(r.sdo_write_q16(0x2204, 3.0) == 0x08000022);  // contact threshold: not live, not while correcting
+  CHECK(r.cell->config().contact_threshold_n == q16::from_int(2));
+  CHECK(r.sdo_write_q16(0x2200, 10.0) == 0);  // F_ref: live
+  CHECK(r.cell->config().f_ref_n == q16::from_int(10));
+  CHECK(r.sdo_write(0x2012, 0, 1, 1) == 0);   // retract
   r.run_until([&] { return r.state() == CellState::Idle; }, 500);
-  CHECK(r.cell->configure(c) == Fault::None);
-  c.f_ref_n = q16::from_int(31);
-  CHECK(r.cell->configure(c) == Fault::ReferenceOutOfRange);
+  CHECK(r.sdo_write_q16(0x2204, 3.0) == 0);
+  CHECK(r.cell->config().contact_threshold_n == q16::from_int(3));
+  CHECK(r.sdo_write_q16(0x2200, 31.0) != 0);  // outside the working range: refused
+  CHECK(r.cell->config().f_ref_n == q16::from_int(10));
 }

@@ -12,7 +12,7 @@
 #include <span>
 #include <string>
 
-#include "firmware/app/cell.hpp"
+#include "tests/host/runtime_rig.hpp"
 #include "firmware/rsi/rsi_link.hpp"
 #include "firmware/sensing/frames.hpp"
 #include "hal/virtual/virtual_can.hpp"
@@ -132,9 +132,9 @@ TEST(RsiSessionEndToEnd, ImmediateRestartFromTheSamePortIsToldByIpocOnly) {
 
 namespace {
 
-using TheCell = bf::app::Cell<bf::hal::VirtualCanPort, bf::hal::VirtualDatagramPort, bf::hal::VirtualClock>;
+using TheCell = bf::testrig::Runtime;
 
-// app::Cell (the MCU board's wiring) with no sensor: it stays IDLE (and asks the robot to stop),
+// runtime::CellRuntime (every board's composition) with no sensor: it stays IDLE (and asks the robot to stop),
 // the link answers every packet. `silence_cycles` between sessions, each from `port + session`.
 struct CellRig {
   bf::hal::VirtualClock clock;
@@ -143,15 +143,21 @@ struct CellRig {
   bf::hal::VirtualCanPort* can = bus.attach();
   bf::hal::VirtualDatagramPort* udp = net.bind(kCell);
   RobotSockets robots;
+  bf::hal::VirtualParamStore store;
+  bf::hal::VirtualWatchdog wd{clock};
   TheCell cell;
-  CellRig() : cell(*can, *udp, clock, config()) {
+  CellRig() : cell(*can, *udp, clock, stored(store), wd) {
     bus.attach();
-    cell.start();
+    (void)cell.boot();
   }
-  static bf::app::CellConfig config() {
-    bf::app::CellConfig cfg = bf::app::default_cell_config();
-    cfg.rsi.robot = bf::hal::Endpoint{kRobotIp, 0};
-    return cfg;
+  // The record the cell boots from: the defaults with the robot's address (any source port).
+  static bf::hal::VirtualParamStore& stored(bf::hal::VirtualParamStore& s) {
+    bf::params::ParamSet p = bf::params::default_param_set();
+    p.cell.rsi.robot = bf::hal::Endpoint{kRobotIp, 0};
+    std::array<std::uint8_t, bf::params::kMaxRecord> rec{};
+    const std::size_t n = bf::params::encode_record(p, 1, std::span<std::uint8_t>(rec));
+    (void)s.save(std::span<const std::uint8_t>(rec.data(), n));
+    return s;
   }
   void run(int sessions, int silence_cycles, bool new_port) {
     for (int session = 0; session < sessions; ++session) {
@@ -166,7 +172,6 @@ struct CellRig {
         for (int i = 0; i < 16; ++i) {
           clock.advance_ns(250'000);
           cell.poll();
-          cell.on_datagram();
         }
         std::array<std::uint8_t, 2048> buf{};
         bf::hal::Endpoint from{};
@@ -177,7 +182,6 @@ struct CellRig {
       for (int i = 0; i < silence_cycles * 16; ++i) {
         clock.advance_ns(250'000);
         cell.poll();
-        cell.on_datagram();
       }
     }
   }
@@ -220,6 +224,8 @@ struct ForceRig {
   bf::hal::VirtualCanPort* sensor_can = bus.attach();
   bf::hal::VirtualDatagramPort* cell_udp = net.bind(kCell);
   bf::hal::VirtualDatagramPort* robot_udp = nullptr;
+  bf::hal::VirtualParamStore store;
+  bf::hal::VirtualWatchdog wd{clock};
   std::unique_ptr<bf::emu::RobotEmulator> robot;
   std::unique_ptr<bf::emulators::AtiSensorEmulator> sensor;
   std::unique_ptr<TheCell> cell;
@@ -228,9 +234,12 @@ struct ForceRig {
   ForceRig() {
     robot_udp = net.bind(bf::hal::Endpoint{kRobotIp, port});
     robot = std::make_unique<bf::emu::RobotEmulator>(bf::emu::RobotEmulatorConfig{});
-    bf::app::CellConfig cfg = bf::app::default_cell_config();
-    cfg.rsi.robot = bf::hal::Endpoint{kRobotIp, 0};
-    cfg.contact_stiffness_n_per_mm = bf::fx::q16::from_double(15.0);
+    bf::params::ParamSet p = bf::params::default_param_set();
+    p.cell.rsi.robot = bf::hal::Endpoint{kRobotIp, 0};
+    p.cell.contact_stiffness_n_per_mm = bf::fx::q16::from_double(15.0);
+    std::array<std::uint8_t, bf::params::kMaxRecord> rec{};
+    const std::size_t n = bf::params::encode_record(p, 1, std::span<std::uint8_t>(rec));
+    (void)store.save(std::span<const std::uint8_t>(rec.data(), n));
     sensor = std::make_unique<bf::emulators::AtiSensorEmulator>(bf::emulators::AtiEmulatorConfig{}, [this](double) {
       const auto& p = robot->actual();
       const double f = 15.0 * std::max(0.0, 799.0 - p[2]);  // belt surface 1 mm below the start
@@ -240,8 +249,8 @@ struct ForceRig {
       for (std::size_t i = 0; i < 3; ++i) w[i] = r.m[2][i].to_double() * f;
       return w;
     });
-    cell = std::make_unique<TheCell>(*cell_can, *cell_udp, clock, cfg);
-    cell->start();
+    cell = std::make_unique<TheCell>(*cell_can, *cell_udp, clock, store, wd);
+    (void)cell->boot();
   }
   void cycle() {
     if (robot->running()) send(robot_udp, robot->next_packet());
@@ -249,7 +258,6 @@ struct ForceRig {
       clock.advance_ns(100'000);
       sensor->pump(*sensor_can, clock.now_ns());
       cell->poll();
-      cell->on_datagram();
     }
     std::array<std::uint8_t, 2048> buf{};
     bf::hal::Endpoint from{};
@@ -323,23 +331,22 @@ TEST(RsiSessionEndToEnd, RestartFromANewPortInIdleIsNotAFault) {
   CHECK(r.cell->faults().latched() == bf::Fault::None);
 }
 
-// The session detector's limits are parameters (0x2504-0x2506): configure() hands them to the link
-// at once (the rest of the rsi section stays as constructed), counted in the cell's cycle.
-TEST(RsiSessionEndToEnd, ConfigureHandsTheSessionLimitsToTheLink) {
-  ForceRig r;
-  bf::app::CellConfig c = r.cell->config();
-  c.rsi.session.gap_cycles = 300;
-  c.rsi.session.jump_cycles = 400;
-  c.rsi.session.use_ipoc = false;
-  c.rsi.send_ak = !c.rsi.send_ak;  // taken at construction only
-  CHECK(r.cell->configure(c) == bf::Fault::None);
+// The session detector's limits are parameters (0x2504-0x2506): written over SDO in IDLE they reach
+// the link at once, counted in the cell's cycle; the rest of the rsi section (here <AK>) restarts
+// the link with it (not correcting). A gap below the packets-missing limit is refused.
+TEST(RsiSessionEndToEnd, SdoWritesHandTheSessionLimitsToTheLink) {
+  bf::testrig::Rig r;
+  const bool ak = r.cell->config().rsi.send_ak;
+  UNSIGNED_LONGS_EQUAL(0, r.sdo_write(0x2504, 0, 300, 4));
+  UNSIGNED_LONGS_EQUAL(0, r.sdo_write(0x2505, 0, 400, 4));
+  UNSIGNED_LONGS_EQUAL(0, r.sdo_write(0x2506, 0, 0, 1));
+  UNSIGNED_LONGS_EQUAL(0, r.sdo_write(0x2502, 0, ak ? 0 : 1, 1));
   const bf::rsi::SessionConfig& s = r.cell->link().config().session;
   UNSIGNED_LONGS_EQUAL(300, s.gap_cycles);
   UNSIGNED_LONGS_EQUAL(400, s.jump_cycles);
   CHECK_FALSE(s.use_ipoc);
-  UNSIGNED_LONGS_EQUAL(c.cycle_us, s.cycle_us);
-  CHECK(r.cell->config().rsi.send_ak != c.rsi.send_ak);
-  c.rsi.session.gap_cycles = c.rsi_missing_limit_cycles - 1u;  // below the packets-missing limit
-  CHECK(r.cell->configure(c) == bf::Fault::InvalidParameter);
+  UNSIGNED_LONGS_EQUAL(r.cell->config().cycle_us, s.cycle_us);
+  CHECK(r.cell->link().config().send_ak != ak);
+  CHECK(r.sdo_write(0x2504, 0, r.cell->config().rsi_missing_limit_cycles - 1u, 4) != 0);
   UNSIGNED_LONGS_EQUAL(300, r.cell->link().config().session.gap_cycles);
 }

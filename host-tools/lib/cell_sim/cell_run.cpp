@@ -8,13 +8,16 @@
 #include <memory>
 #include <random>
 
-#include "firmware/app/cell.hpp"
 #include "firmware/app/cell_loop.hpp"
 #include "firmware/control/defaults.hpp"
+#include "firmware/params/param_record.hpp"
+#include "firmware/runtime/cell_runtime.hpp"
 #include "firmware/sensing/gravity_compensation.hpp"
 #include "hal/virtual/virtual_can.hpp"
 #include "hal/virtual/virtual_clock.hpp"
 #include "hal/virtual/virtual_datagram.hpp"
+#include "hal/virtual/virtual_param_store.hpp"
+#include "hal/virtual/virtual_watchdog.hpp"
 #include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
 #include "host-tools/lib/emulators/robot_emulator.hpp"
 #include "host-tools/lib/cell_sim/cell_world.hpp"
@@ -111,33 +114,44 @@ class DirectDut final : public Dut {
   double z_cmd_ = 0, z_ = 0;
 };
 
-// The firmware as it runs on a device: app::Cell with the real ATI driver on a VirtualCanBus
-// talking to the NETCANOEM emulator, the real RSI link on a VirtualDatagramNet answering the KUKA
-// robot emulator of the CellWorld, virtual time (main loop every cycle/16, sensor polled at its
-// configured rate). The real-time mode (realtime_cell.cpp) plays the same world against beltforced.
+// The firmware as it runs on a device: runtime::CellRuntime (the composition every board runs)
+// with the real ATI driver on a VirtualCanBus talking to the NETCANOEM emulator, its CANopen node
+// on the same bus taking the program's commands as SDO writes from a PLC port, exactly as a PLC
+// sends them, and the real RSI link on a VirtualDatagramNet answering the KUKA robot emulator of
+// the CellWorld; virtual time (main loop every cycle/16, sensor polled at its configured rate).
+// The configuration reaches it as a stored record (the node loads it at boot). The real-time mode
+// (realtime_cell.cpp) plays the same world against beltforced.
 class FirmwareDut final : public Dut {
  public:
   FirmwareDut(const Scenario& sc, const BladeProfile& profile, const app::CellConfig& cfg)
       : sc_(sc), world_(sc, profile) {
     cell_can_ = bus_.attach();
     sensor_can_ = bus_.attach();
+    plc_can_ = bus_.attach();
     cell_udp_ = net_.bind(kCell);
     robot_udp_ = net_.bind(kRobot);
     const emulators::AtiEmulatorConfig ecfg{};
-    cfg_ = world_.firmware_config(cfg, ecfg);
-    cfg_.rsi.robot = kRobot;
+    params::ParamSet set = params::default_param_set();
+    set.cell = world_.firmware_config(cfg, ecfg);
+    set.cell.rsi.robot = kRobot;
+    node_ = set.canopen.node_id;
+    std::array<std::uint8_t, params::kMaxRecord> rec{};
+    const std::size_t n = params::encode_record(set, 1, std::span<std::uint8_t>(rec));
+    (void)store_.save(std::span<const std::uint8_t>(rec.data(), n));
     sensor_ = std::make_unique<emulators::AtiSensorEmulator>(ecfg, [this](double) { return world_.sensor_now(); });
-    cell_ = std::make_unique<TheCell>(*cell_can_, *cell_udp_, clock_, cfg_);
-    cell_->start();
+    cell_ = std::make_unique<TheCell>(*cell_can_, *cell_udp_, clock_, store_, wd_);
+    (void)cell_->boot();
     // Start-up: the driver's sequence (calibration, matrix, counts) runs before the program.
     for (int i = 0; i < 75; ++i) step_cycle();
   }
-  const app::CellConfig& config() const override { return cfg_; }
+  const app::CellConfig& config() const override { return cell_->config(); }
   ProcessModel& process() { return world_.process(); }
+  std::uint32_t refused_commands() const { return refused_; }
 
   CycleOut cycle(const app::Command& cmd, double s, double b_deg) override {
     CycleOut c;
-    if (cmd.kind != app::CommandKind::None) cell_->command(cmd);
+    // The PLC's command reaches the node just before this cycle's robot packet.
+    if (cmd.kind != app::CommandKind::None) send_command(cmd);
     c.f_true = world_.begin_cycle(s, b_deg);
     const auto late0 = world_.robot().counters().late;
     const auto t0 = std::chrono::steady_clock::now();
@@ -149,10 +163,41 @@ class FirmwareDut final : public Dut {
   }
 
  private:
-  using TheCell = app::Cell<hal::VirtualCanPort, hal::VirtualDatagramPort, hal::VirtualClock>;
+  using TheCell = runtime::CellRuntime<hal::VirtualCanPort, hal::VirtualDatagramPort, hal::VirtualClock,
+                                       hal::VirtualParamStore, hal::VirtualWatchdog>;
   static constexpr hal::Endpoint kRobot{0x0A000002, 49152};  // 10.0.0.2 (in-process, never on a wire)
   static constexpr hal::Endpoint kCell{0x0A000001, 49152};
   static constexpr int kSub = 16;
+
+  // An expedited SDO download of the command object (0x2010 enable ... 0x2014 tare, 1 byte).
+  void send_command(const app::Command& cmd) {
+    std::uint16_t index = 0;
+    switch (cmd.kind) {
+      case app::CommandKind::Enable: index = 0x2010; break;
+      case app::CommandKind::Approach: index = 0x2011; break;
+      case app::CommandKind::Retract: index = 0x2012; break;
+      case app::CommandKind::Reset: index = 0x2013; break;
+      case app::CommandKind::Tare: index = 0x2014; break;
+      default: return;  // (no command object: the reference is the parameter 0x2200)
+    }
+    hal::CanFrame f;
+    f.id = 0x600u + node_;
+    f.dlc = 8;
+    f.data[0] = 0x2F;  // expedited download, 1 byte
+    f.data[1] = static_cast<std::uint8_t>(index);
+    f.data[2] = static_cast<std::uint8_t>(index >> 8);
+    f.data[3] = 0;
+    f.data[4] = cmd.value == fx::q16::zero() && cmd.kind == app::CommandKind::Enable ? 0 : 1;
+    (void)plc_can_->send(f);
+    cell_->poll_can();  // the main loop's CAN pass takes it before the packet comes
+    drain_plc();
+  }
+
+  void drain_plc() {
+    hal::CanFrame r;
+    while (plc_can_->receive(r) == hal::IoResult::Ok)
+      if (r.id == 0x580u + node_ && r.data[0] == 0x80) ++refused_;
+  }
 
   // One RSI cycle: the robot's packet, the main loop, the reply, the robot's cycle end.
   void step_cycle() {
@@ -167,7 +212,7 @@ class FirmwareDut final : public Dut {
       world_.advance(static_cast<double>(sub_ns) * 1e-9);
       sensor_->pump(*sensor_can_, clock_.now_ns());
       cell_->poll();
-      cell_->on_datagram();
+      drain_plc();
     }
     std::array<std::uint8_t, 2048> buf{};
     hal::Endpoint from{};
@@ -179,14 +224,18 @@ class FirmwareDut final : public Dut {
 
   Scenario sc_;
   CellWorld world_;
-  app::CellConfig cfg_;
   hal::VirtualClock clock_;
   hal::VirtualCanBus bus_;
   hal::VirtualDatagramNet net_;
+  hal::VirtualParamStore store_;
+  hal::VirtualWatchdog wd_{clock_};
   hal::VirtualCanPort* cell_can_ = nullptr;
   hal::VirtualCanPort* sensor_can_ = nullptr;
+  hal::VirtualCanPort* plc_can_ = nullptr;
   hal::VirtualDatagramPort* cell_udp_ = nullptr;
   hal::VirtualDatagramPort* robot_udp_ = nullptr;
+  std::uint8_t node_ = 0x10;
+  std::uint32_t refused_ = 0;
   std::unique_ptr<emulators::AtiSensorEmulator> sensor_;
   std::unique_ptr<TheCell> cell_;
 };

@@ -43,7 +43,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   std::vector<std::string> controllers{"dual", "fc1", "traditional", "pid_a", "pid_b"};
   std::string speed_gain = "on";       // on | off | both
-  // firmware: app::Cell with the ATI driver on virtual CAN against the NETCANOEM emulator and the RSI
+  // firmware: runtime::CellRuntime (its CANopen node taking SDO commands) with the ATI driver on virtual CAN against the NETCANOEM emulator and the RSI
   // link against the KUKA emulator (the default); direct: the cell loop called directly (faster).
   std::string model = "firmware";
 };
