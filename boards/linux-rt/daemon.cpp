@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstring>
 
-#include "firmware/app/cell_config_check.hpp"
 #include "firmware/params/param_record.hpp"
 
 namespace bf::linuxrt {
@@ -27,17 +26,35 @@ const char* fault_name(Fault f) {
   return i ? i->name.data() : "none";
 }
 
-bool saturated(const sensing::ati::AtiSample& s) {
-  for (auto g : s.gages)
-    if (g == sensing::ati::kGageMax || g == sensing::ati::kGageMin) return true;
-  return false;
-}
+void override_fn(void* ctx, params::ParamSet& p) { apply_options(*static_cast<const Options*>(ctx), p); }
 }  // namespace
+
+// The command line decides what is the installation's, not the PLC's: the sensor's address and
+// request timeout, the robot's address and SENTYPE, and (when given) the RSI cycle. These rows
+// (0x2400, 0x2402, 0x2404, 0x2500, 0x2501, 0x2503, 0x2222) can still be written and stored, but on
+// beltforced the command line wins (docs/linux-rt.md).
+void apply_options(const Options& o, params::ParamSet& p) {
+  app::CellConfig& c = p.cell;
+  if (o.cycle_us != 0) c.cycle_us = c.pid.tc_us = c.speed_gain.tc_us = o.cycle_us;
+  c.ati.base_id = o.sensor_base_id;
+  c.ati.calibration_slot = o.calibration_slot;
+  c.ati.response_timeout_ns = o.sensor_timeout_us * 1000u;
+  c.rsi.robot = o.robot;
+  (void)c.rsi.sen_type.set(o.sen_type);
+}
+
+runtime::RuntimeOptions Daemon::runtime_options() {
+  runtime::RuntimeOptions r;
+  r.overrides = runtime::Overrides{&override_fn, &opt_};
+  r.approach_on_session_start = opt_.approach_on_start;
+  return r;
+}
 
 Daemon::Daemon(const Options& o)
     : opt_(o),
       store_(o.param_file),
       watchdog_(o.watchdog_device, o.param_file + ".watchdog"),
+      rt_(can_, udp_, clock_, store_, watchdog_, runtime_options()),
       stats_(4000, 2000) {}
 
 Daemon::~Daemon() {
@@ -45,64 +62,43 @@ Daemon::~Daemon() {
     if (fd >= 0) ::close(fd);
 }
 
-// Takes a parameter set (from the node: boot, SDO writes, restore). The first one sets the cell
-// up; later ones are re-validated and swapped in without resetting the cell's state (the node
-// already refused not-live changes while the cell is correcting). An invalid set is refused.
-bool Daemon::apply_parameters(const params::ParamSet& p, bool first) {
-  params::ParamSet cand = p;
-  app::CellConfig& c = cand.cell;
-  if (opt_.cycle_us != 0) c.cycle_us = c.pid.tc_us = c.speed_gain.tc_us = opt_.cycle_us;
-  if (const Fault f = app::validate(c); f != Fault::None) {
-    std::fprintf(stderr, "beltforced: %s cell configuration invalid (fault %u %s)\n", first ? "the" : "refused a new",
-                 static_cast<unsigned>(f), fault_name(f));
-    if (!first) cell_.faults.raise(Fault::InvalidParameter);
-    return false;
-  }
-  params_ = cand;
-  model_ = app::prepare(params_.cell);
-  gravity_ = sensing::prepare(params_.cell.gravity);
-  if (first) app::init(params_.cell, cell_);
-  if (link_) link_->set_session_config(session_config());
-  stats_ = first ? LoopStats(params_.cell.cycle_us, params_.cell.step_budget_us) : stats_;
-  return true;
-}
-
 bool Daemon::start() {
   if (!can_.open(opt_.can_interface)) {
     std::fprintf(stderr, "beltforced: CAN: %s (bring it up: docs/linux-rt.md)\n", can_.error().c_str());
     return false;
   }
-  {
-    const hal::CanLinkInfo& l = can_.link();
-    if (!l.up) std::fprintf(stderr, "beltforced: warning: %s is down: nothing can be sent (ip link set %s up)\n",
-                            opt_.can_interface.c_str(), opt_.can_interface.c_str());
-    const std::uint32_t want = sensing::ati::bit_rate_of(ati_cfg_.baud_code);
-    if (l.bitrate != 0 && l.bitrate != want)
-      std::fprintf(stderr, "beltforced: warning: %s runs at %u bit/s, the sensor is configured for %u bit/s\n",
-                   opt_.can_interface.c_str(), l.bitrate, want);
-    if (l.has_controller && l.state != hal::CanBusState::ErrorActive)
-      std::fprintf(stderr, "beltforced: warning: %s controller state %u at start (TEC %u REC %u)\n",
-                   opt_.can_interface.c_str(), static_cast<unsigned>(l.state), l.tec, l.rec);
-  }
   if (!udp_.open(opt_.rsi_bind)) {
     std::fprintf(stderr, "beltforced: RSI: %s\n", udp_.error().c_str());
     return false;
   }
-  ati_cfg_.base_id = opt_.sensor_base_id;
-  ati_cfg_.calibration_slot = opt_.calibration_slot;
-  ati_cfg_.response_timeout_ns = opt_.sensor_timeout_us * 1000u;
-  if (!sensing::ati::validate(ati_cfg_)) {
-    std::fprintf(stderr, "beltforced: ATI driver configuration invalid\n");
+  // The watchdog first: nothing after this may hang unseen.
+  if (!watchdog_.start(opt_.watchdog_timeout_ms)) {
+    std::fprintf(stderr, "beltforced: watchdog start failed\n");
     return false;
   }
-  ati_.emplace(ati_cfg_, cell_.faults);
-  node_.emplace(can_, store_, glue_);
-  node_->boot(clock_.now_ns());
-  const params::LoadResult& lr = node_->last_load();
+  if (!watchdog_.note().empty()) std::fprintf(stderr, "beltforced: warning: %s\n", watchdog_.note().c_str());
+  if (watchdog_.caused_last_reset())
+    std::fprintf(stderr, "beltforced: warning: the last stop was a watchdog expiry (fault %u)\n",
+                 static_cast<unsigned>(Fault::WatchdogReset));
+
+  {
+    params::ParamSet probe = params::default_param_set();
+    apply_options(opt_, probe);
+    if (const Fault f = params::validate(probe); f != Fault::None) {
+      std::fprintf(stderr, "beltforced: the command line's settings are invalid (fault %u %s)\n", static_cast<unsigned>(f),
+                   fault_name(f));
+      return false;
+    }
+  }
+  if (!rt_.boot()) {
+    std::fprintf(stderr, "beltforced: no valid cell configuration\n");
+    return false;
+  }
+  const auto& node = rt_.node();
+  const params::LoadResult& lr = node.last_load();
   if (lr.status == params::RecordStatus::Empty) {
     std::printf("beltforced: no parameter record at %s: defaults in use\n", store_.path().c_str());
-  } else if (node_->store_corrupt()) {
-    cell_.faults.raise(Fault::StoreCorrupt);
+  } else if (node.store_corrupt()) {
     std::fprintf(stderr, "beltforced: warning: parameter record %s unusable (record status %u%s%s): defaults in use (fault %u)\n",
                  store_.path().c_str(), static_cast<unsigned>(lr.status), store_.error().empty() ? "" : ", ",
                  store_.error().c_str(), static_cast<unsigned>(Fault::StoreCorrupt));
@@ -110,21 +106,22 @@ bool Daemon::start() {
     std::printf("beltforced: parameters from %s: record seq %u, %u values applied, %u skipped\n", store_.path().c_str(),
                 lr.seq, lr.applied, lr.skipped);
   }
-  if (!apply_parameters(node_->params(), true)) return false;
-  applied_generation_ = node_->generation();
+  if (rt_.counters().sets_refused != 0)
+    std::fprintf(stderr, "beltforced: warning: the stored set is invalid with the command line's settings: defaults in use\n");
   {
-    const auto nf = node_->filters();
-    const std::array<hal::CanFilter, 3> filters{sensing::ati::base_filter(ati_cfg_.base_id), nf[0], nf[1]};
-    if (can_.set_filters(filters) != hal::IoResult::Ok) {
-      std::fprintf(stderr, "beltforced: CAN: setting the acceptance filters failed (errno %d)\n", can_.last_errno());
-      return false;
-    }
+    const hal::CanLinkInfo& l = can_.link();
+    if (!l.up) std::fprintf(stderr, "beltforced: warning: %s is down: nothing can be sent (ip link set %s up)\n",
+                            opt_.can_interface.c_str(), opt_.can_interface.c_str());
+    const std::uint32_t want = sensing::ati::bit_rate_of(rt_.config().ati.baud_code);
+    if (l.bitrate != 0 && l.bitrate != want)
+      std::fprintf(stderr, "beltforced: warning: %s runs at %u bit/s, the sensor is configured for %u bit/s\n",
+                   opt_.can_interface.c_str(), l.bitrate, want);
+    if (l.has_controller && l.state != hal::CanBusState::ErrorActive)
+      std::fprintf(stderr, "beltforced: warning: %s controller state %u at start (TEC %u REC %u)\n",
+                   opt_.can_interface.c_str(), static_cast<unsigned>(l.state), l.tec, l.rec);
   }
-  rsi::LinkConfig lc;
-  lc.robot = opt_.robot;
-  lc.sen_type.set(opt_.sen_type);
-  lc.session = session_config();
-  link_.emplace(udp_, lc, &cell_.faults);
+  cycle_us_ = rt_.config().cycle_us;
+  stats_ = LoopStats(cycle_us_, rt_.config().step_budget_us);
 
   // signals arrive as events of the loop, never as asynchronous handlers
   sigset_t set;
@@ -135,7 +132,7 @@ bool Daemon::start() {
     return false;
   }
   timer_fd_ = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-  const long period = static_cast<long>(ati_cfg_.poll_period_ns);
+  const long period = static_cast<long>(rt_.config().ati.poll_period_ns);
   const itimerspec its{{0, period}, {0, period}};
   if (timer_fd_ < 0 || timerfd_settime(timer_fd_, 0, &its, nullptr) < 0) {
     std::fprintf(stderr, "beltforced: timerfd: %s\n", std::strerror(errno));
@@ -151,22 +148,11 @@ bool Daemon::start() {
       return false;
     }
   }
-  if (!watchdog_.start(opt_.watchdog_timeout_ms)) {
-    std::fprintf(stderr, "beltforced: watchdog start failed\n");
-    return false;
-  }
-  if (!watchdog_.note().empty()) std::fprintf(stderr, "beltforced: warning: %s\n", watchdog_.note().c_str());
-  if (watchdog_.caused_last_reset()) {
-    cell_.faults.raise(Fault::WatchdogReset);
-    std::fprintf(stderr, "beltforced: warning: the last stop was a watchdog expiry (fault %u)\n",
-                 static_cast<unsigned>(Fault::WatchdogReset));
-  }
   const std::uint64_t now = clock_.now_ns();
-  ati_->start(now);
   if (opt_.stats_interval_s) next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
   std::printf("beltforced: serving RSI on %s:%u for robot %s, sensor on %s base 0x%02x, CANopen node 0x%02x, cycle %u us\n",
               hal::format_ipv4(udp_.local().ipv4).c_str(), udp_.local().port, hal::format_ipv4(opt_.robot.ipv4).c_str(),
-              opt_.can_interface.c_str(), opt_.sensor_base_id, node_->node_id(), params_.cell.cycle_us);
+              opt_.can_interface.c_str(), rt_.config().ati.base_id, node.node_id(), cycle_us_);
   std::fflush(stdout);
   return true;
 }
@@ -181,21 +167,25 @@ int Daemon::run() {
       return 1;
     }
     const std::uint64_t now = clock_.now_ns();
+    // The robot's packet first (the runtime takes the sensor frames that came with it), then
+    // the rest of the bus, then the timers.
+    for (int i = 0; i < n; ++i)
+      if (evs[static_cast<std::size_t>(i)].data.fd == udp_.fd()) on_rsi(now);
     for (int i = 0; i < n; ++i) {
       const int fd = evs[static_cast<std::size_t>(i)].data.fd;
-      if (fd == udp_.fd()) on_rsi(now);
-      else if (fd == can_.fd()) pump_can(now);
-      else if (fd == timer_fd_) {
+      if (fd == can_.fd()) {
+        rt_.poll_can();
+      } else if (fd == timer_fd_) {
         std::uint64_t ticks = 0;
         while (::read(timer_fd_, &ticks, sizeof ticks) > 0) {
         }
-        on_timer(now);
+        on_timer();
       } else if (fd == signal_fd_) {
         on_signals();
       }
     }
-    if (n == 0) on_timer(now);
-    if (stopping_ && clock_.now_ns() >= stop_deadline_ns_) done_ = true;  // the robot was silent
+    if (n == 0) on_timer();
+    if (stopping_ && (rt_.stop_sent() || clock_.now_ns() >= stop_deadline_ns_)) done_ = true;  // replied, or the robot was silent
   }
   watchdog_.stop();
   std::printf("beltforced: stopped\n");
@@ -211,48 +201,21 @@ void Daemon::on_signals() {
     } else if (!stopping_) {
       stopping_ = true;
       stop_deadline_ns_ = clock_.now_ns() + kStopGraceNs;
+      rt_.request_safe_stop(opt_.stop_robot_on_exit);
       std::printf("beltforced: %s: safe stop (zero correction on the next packet, then exit)\n", strsignal(static_cast<int>(si.ssi_signo)));
       std::fflush(stdout);
     }
   }
 }
 
-// The bus is shared: the parameter node takes what is addressed to it, the driver the rest (the
-// kernel filter already passed only the sensor's 16 IDs, NMT and this node's SDO requests).
-void Daemon::pump_can(std::uint64_t now) {
-  hal::CanFrame f;
-  for (int k = 0; k < 64 && can_.receive(f) == hal::IoResult::Ok; ++k)
-    if (!node_->handle_frame(f, now)) ati_->on_frame(f, now);
-  hal::CanFrame tx;
-  if (ati_->next_tx(now, tx) && can_.send(tx) != hal::IoResult::Ok) ati_->tx_refused();
-  const hal::CanStatus cs = can_.status();
-  if (cs.state == hal::CanBusState::BusOff && last_can_.state != hal::CanBusState::BusOff) cell_.faults.raise(Fault::CanBusOff);
-  if (cs.state == hal::CanBusState::ErrorPassive && last_can_.state != hal::CanBusState::ErrorPassive)
-    cell_.faults.raise(Fault::CanErrorPassive);
-  if (cs.rx_overflows != last_can_.rx_overflows) cell_.faults.raise(Fault::CanRxOverflow);
-  last_can_ = cs;
-}
-
-void Daemon::on_timer(std::uint64_t now) {
-  pump_can(now);
-  while (ati_->pop(sample_)) have_sample_ = true;
-  node_->tick(now);
-  if (node_->generation() != applied_generation_) {  // SDO write, restore or node reset
-    applied_generation_ = node_->generation();
-    apply_parameters(node_->params(), false);
+void Daemon::on_timer() {
+  rt_.poll_can();
+  rt_.tick();
+  if (rt_.config().cycle_us != cycle_us_) {  // a new cycle (written in IDLE): statistics in the new cycle
+    cycle_us_ = rt_.config().cycle_us;
+    stats_ = LoopStats(cycle_us_, rt_.config().step_budget_us);
   }
-  const std::uint64_t cycle_ns = std::uint64_t{params_.cell.cycle_us} * 1000u;
-  if (last_packet_ns_ != 0 && now > last_packet_ns_ + cycle_ns) {
-    const auto missing = static_cast<std::uint32_t>((now - last_packet_ns_) / cycle_ns);
-    // (past the session gap the robot has stopped RSI: the next packet opens a new session)
-    if (missing > gap_cycles_reported_ && !rsi::silent_too_long(link_->config().session, link_->session(), now)) {
-      app::on_rsi_gap(params_.cell, cell_, missing);
-      gap_cycles_reported_ = missing;
-    }
-  }
-  // The watchdog proves the loop runs; a latched fault does not stop the kicks (the cell's own
-  // reaction handles it), a stuck loop does.
-  watchdog_.kick();
+  const std::uint64_t now = clock_.now_ns();
   if (next_stats_ns_ != 0 && now >= next_stats_ns_) {
     print_status();
     next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
@@ -260,82 +223,27 @@ void Daemon::on_timer(std::uint64_t now) {
 }
 
 void Daemon::on_rsi(std::uint64_t t_wake) {
-  for (;;) {
-    // The link tells a new RSI session (firmware/rsi/rsi_session.hpp: silence, a new source port,
-    // an IPOC that went back or jumped) and restarts itself, so old RSI's greeting is taken.
-    const rsi::PollResult r = link_->poll(t_wake);
-    if (r.event == rsi::LinkEvent::Idle) return;
-    if (r.session != rsi::SessionTrigger::None) on_new_session(r.session);
-    if (r.event != rsi::LinkEvent::Packet) continue;  // a greeting, or counted by the link under its fault
-
-    stats_.record_packet(t_wake);
-    last_packet_ns_ = t_wake;
-    gap_cycles_reported_ = 0;
-
-    pump_can(t_wake);  // frames that arrived with the packet
-    while (ati_->pop(sample_)) have_sample_ = true;
-    const rsi::RobPacket& p = link_->packet();
-    app::CellInputs in;
-    in.robot_pose = p.rist;
-    in.robot_delay_present = p.has(rsi::kDelay);
-    in.robot_delay = p.delay;
-    in.last_step_us = stats_.telemetry().latency_last_us;
-    if (have_sample_) {
-      in.force.belt = sensing::compensate(gravity_, sample_.wrench, p.rist);
-      in.force.health.valid = true;
-      const std::uint64_t age = t_wake > sample_.t_ns ? (t_wake - sample_.t_ns) / 1000u : 0;
-      in.force.health.age_us = age > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(age);
-      in.force.health.status = sample_.status;
-      in.force.health.saturated = saturated(sample_);
-    }
-    const app::CellOutputs out = app::step(params_.cell, model_, cell_, in);
-    if (out.tare_requested) ati_->tare(false);
-    last_out_ = out;
-    correction_mm_ = correction_mm_ + out.step_belt_mm;
-
-    rsi::SenReply reply;
-    reply.rkorr = out.rkorr;
-    reply.stop = out.stop;
-    if (stopping_) {
-      reply.rkorr = Pose6{};
-      reply.stop = opt_.stop_robot_on_exit;
-      done_ = true;
-    }
-    link_->reply(reply);
-    stats_.record_reply(clock_.now_ns() - t_wake);
-    if (done_) return;
-  }
-}
-
-// The robot's POSCORR total restarted at 0 with RSI_ON: the limiter's copy restarts with it (the
-// first session starts from app::init's zero), and so do the packet-interval statistics. A new
-// session while correcting latches RsiSessionRestarted (Hold): the cell answers with <Stop> and
-// --approach-on-start does not approach again until a reset.
-void Daemon::on_new_session(rsi::SessionTrigger why) {
-  if (why != rsi::SessionTrigger::First) {
-    if (const Fault f = app::restart_session(cell_); f != Fault::None)
-      std::fprintf(stderr, "beltforced: new RSI session while correcting: fault %u %s (hold, stop)\n",
-                   static_cast<unsigned>(f), fault_name(f));
+  const std::uint32_t sessions = rt_.counters().sessions;
+  const runtime::RsiPoll r = rt_.poll_rsi();
+  if (r.new_session) {
     stats_.new_session();
+    if (rt_.faults().latched() == Fault::RsiSessionRestarted)
+      std::fprintf(stderr, "beltforced: new RSI session while correcting: fault %u %s (hold, stop)\n",
+                   static_cast<unsigned>(Fault::RsiSessionRestarted), fault_name(Fault::RsiSessionRestarted));
   }
-  correction_mm_ = q16{};
-  if (opt_.approach_on_start && !stopping_) {
-    const bool on = app::command(params_.cell, cell_, app::Command{app::CommandKind::Enable, q16::one()});
-    const bool go = app::command(params_.cell, cell_, app::Command{app::CommandKind::Approach, q16{}});
-    std::printf("beltforced: RSI session start: enable %s, approach %s\n", on ? "ok" : "refused", go ? "ok" : "refused");
-  }
-}
-
-rsi::SessionConfig Daemon::session_config() const {
-  rsi::SessionConfig s = params_.cell.rsi.session;  // 0x2504-0x2506 (docs/parameters.md)
-  s.cycle_us = params_.cell.cycle_us;
-  return s;
+  if (opt_.approach_on_start && rt_.counters().sessions != sessions)
+    std::printf("beltforced: RSI session start: state %u\n", static_cast<unsigned>(rt_.loop_state().sm.state));
+  if (r.packets == 0) return;
+  stats_.record_packet(t_wake);
+  stats_.record_reply(r.last_reply_ns > t_wake ? r.last_reply_ns - t_wake : 0);
+  if (rt_.stop_sent()) done_ = true;
 }
 
 void Daemon::print_status() const {
-  const rsi::LinkCounters& lc = link_->counters();
-  const auto& as = ati_->stats();
+  const rsi::LinkCounters& lc = rt_.link().counters();
+  const auto& as = rt_.driver().stats();
   const hal::CanStatus cs = can_.status();
+  const runtime::RuntimeCounters& n = rt_.counters();
   std::printf("%s", stats_.report().c_str());
   std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u "
               "missing_ipoc=%u out_of_range=%u greetings=%u\n",
@@ -343,46 +251,21 @@ void Daemon::print_status() const {
               lc.out_of_range, lc.greetings);
   // The robot's own count of cycles it had no in-time reply for (<Delay D>, restarts with RSI_ON).
   // Sessions by what opened them (rsi_session.hpp); the first one is in sessions only.
-  const rsi::SessionState& ss = link_->session();
+  const rsi::SessionState& ss = rt_.link().session();
   std::printf("robot: sessions=%u delay_this_session=%u delay_total=%u new_by_silence=%u new_by_port=%u "
               "new_by_ipoc_back=%u new_by_ipoc_jump=%u ipoc_reordered=%u ipoc_untrusted=%u\n",
               ss.n.sessions, ss.delay, rsi::delay_total(ss), ss.n.silence, ss.n.source_port, ss.n.ipoc_back,
               ss.n.ipoc_jump, ss.n.ipoc_reordered, ss.ipoc_untrusted ? 1u : 0u);
   std::printf("ati: state=%u requests=%u samples=%u untrusted=%u dropped=%u startups=%u\n",
-              static_cast<unsigned>(ati_->state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
+              static_cast<unsigned>(rt_.driver().state()), as.requests, as.samples, as.untrusted, as.dropped, as.startups);
   std::printf("can: state=%u tec=%u rec=%u error_frames=%u bus_off=%u rx_overflows=%u\n", static_cast<unsigned>(cs.state),
               cs.tx_errors, cs.rx_errors, cs.error_frames, cs.bus_off_count, cs.rx_overflows);
-  std::printf("canopen: node 0x%02x nmt=%u refused_writes=%u store_failures=%u\n", node_->node_id(),
-              static_cast<unsigned>(node_->nmt_state()), node_->refused_writes(), node_->store_failures());
-  std::printf("cell: latched fault %u %s\n", static_cast<unsigned>(cell_.faults.latched()), fault_name(cell_.faults.latched()));
+  std::printf("canopen: node 0x%02x nmt=%u refused_writes=%u store_failures=%u\n", rt_.node().node_id(),
+              static_cast<unsigned>(rt_.node().nmt_state()), rt_.node().refused_writes(), rt_.node().store_failures());
+  std::printf("runtime: packets=%u frames=%u can_deferred=%u rsi_deferred=%u sets_applied=%u sets_refused=%u\n", n.packets,
+              n.can_frames, n.can_deferred, n.rsi_deferred, n.sets_applied, n.sets_refused);
+  std::printf("cell: latched fault %u %s\n", static_cast<unsigned>(rt_.faults().latched()), fault_name(rt_.faults().latched()));
   std::fflush(stdout);
-}
-
-}  // namespace bf::linuxrt
-
-namespace bf::linuxrt {
-
-bool CellGlue::command(const app::Command& cmd) {
-  bool tare = false;
-  const bool ok = app::command(d->params_.cell, d->cell_, cmd, &tare);
-  if (ok && tare) d->ati_->tare(false);  // Tare is accepted only in IDLE: out of contact
-  return ok;
-}
-
-params::CellStatus CellGlue::status() const {
-  params::CellStatus s;
-  s.state = d->cell_.sm.state;
-  s.correcting = app::correcting(d->cell_.sm);
-  s.latched = d->cell_.faults.latched();
-  s.force_n = d->last_out_.f_normal_n;
-  s.correction_mm = d->correction_mm_;
-  s.f_ref_now_n = d->cell_.f_ref_now_n;
-  const LoopTelemetry& t = d->stats_.telemetry();
-  s.loop_us = static_cast<std::uint16_t>(t.latency_last_us > 65535 ? 65535 : t.latency_last_us);
-  s.loop_max_us = static_cast<std::uint16_t>(t.latency_max_us > 65535 ? 65535 : t.latency_max_us);
-  s.overruns = t.late_replies;
-  s.faults = &d->cell_.faults;
-  return s;
 }
 
 }  // namespace bf::linuxrt

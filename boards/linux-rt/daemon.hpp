@@ -1,10 +1,16 @@
-// beltforced's event loop: one thread, one epoll set serving
-//   the SocketCAN port (shared bus)       -> each frame to the CANopen parameter node (NMT, SDO:
-//                                            parameters, commands, store) or else the ATI driver
-//   the RSI UDP socket                    -> one cell step per robot packet, reply at once
-//   a timerfd at the sensor poll period   -> driver requests and timeouts, node timers (heartbeat,
-//                                            telemetry TPDOs, EMCY), RSI gap check, watchdog
+// beltforced's event loop around the cell runtime (firmware/runtime/cell_runtime.hpp, the same
+// composition the MCU image and the lockstep simulation run): one thread, one epoll set serving
+//   the SocketCAN port (shared bus)       -> runtime.poll_can(): the CANopen node (NMT, SDO:
+//                                            parameters, commands, store), the ATI driver
+//   the RSI UDP socket                    -> runtime.poll_rsi(): one cell step per robot packet,
+//                                            the reply at once
+//   a timerfd at the sensor poll period   -> runtime.tick(): driver requests and timeouts, node
+//                                            timers (heartbeat, telemetry TPDOs, EMCY), RSI gap
+//                                            check, watchdog kick
 //   a signalfd                            -> SIGTERM/SIGINT safe stop, SIGUSR1 statistics
+// What stays here is Linux's: epoll/timerfd/signalfd, real-time set-up (main.cpp), statistics
+// printing and the safe-stop grace. The command line's settings reach the cell as overrides of
+// every parameter set, through the runtime's one apply path.
 // Nothing on this path allocates after start-up (ports, driver, link and cell are fixed size).
 //
 // Safe stop: on SIGTERM/SIGINT the next robot packet (if one comes within 250 ms) is answered
@@ -13,17 +19,11 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <string>
 
 #include "boards/linux-rt/loop_stats.hpp"
 #include "boards/linux-rt/options.hpp"
-#include "firmware/app/cell_loop.hpp"
-#include "firmware/params/param_node.hpp"
-#include "firmware/params/param_set.hpp"
-#include "firmware/rsi/rsi_link.hpp"
-#include "firmware/sensing/ati_driver.hpp"
-#include "firmware/sensing/gravity_compensation.hpp"
+#include "firmware/runtime/cell_runtime.hpp"
 #include "hal/linux/file_param_store.hpp"
 #include "hal/linux/linux_watchdog.hpp"
 #include "hal/linux/monotonic_clock.hpp"
@@ -32,15 +32,11 @@
 
 namespace bf::linuxrt {
 
-class Daemon;
+using Runtime = runtime::CellRuntime<hal::SocketCanPort, hal::UdpLink, hal::MonotonicClock, hal::FileParamStore,
+                                     hal::LinuxWatchdog>;
 
-// The parameter node's view of the cell (params::CellLink): commands in, status out.
-struct CellGlue {
-  Daemon* d = nullptr;
-  bool command(const app::Command& cmd);
-  params::CellStatus status() const;
-};
-static_assert(params::CellLink<CellGlue>);
+// The command line's settings imposed on every parameter set (runtime::Overrides).
+void apply_options(const Options& o, params::ParamSet& p);
 
 class Daemon {
  public:
@@ -57,41 +53,22 @@ class Daemon {
   const LoopTelemetry& telemetry() const { return stats_.telemetry(); }
 
  private:
-  friend struct CellGlue;
-  bool apply_parameters(const params::ParamSet& p, bool first);
-  void pump_can(std::uint64_t now);
   void on_signals();
-  void on_timer(std::uint64_t now);
+  void on_timer();
   void on_rsi(std::uint64_t t_wake);
-  void on_new_session(rsi::SessionTrigger why);
-  rsi::SessionConfig session_config() const;
   void print_status() const;
+  runtime::RuntimeOptions runtime_options();
 
   Options opt_;
   hal::MonotonicClock clock_;
-  params::ParamSet params_ = params::default_param_set();
-  app::CellModel model_{};
-  sensing::GravityModel gravity_{};
-  app::CellLoopState cell_{};
   hal::SocketCanPort can_;
   hal::UdpLink udp_;
   hal::FileParamStore store_;
   hal::LinuxWatchdog watchdog_;
-  sensing::ati::AtiDriverConfig ati_cfg_{};
-  std::optional<sensing::ati::AtiDriverCore> ati_;
-  CellGlue glue_{this};
-  std::optional<params::ParamNode<hal::SocketCanPort, hal::FileParamStore, CellGlue>> node_;
-  std::uint32_t applied_generation_ = 0;
-  hal::CanStatus last_can_{};
-  app::CellOutputs last_out_{};
-  q16 correction_mm_{};  // along the force axis, this session
-  std::optional<rsi::RsiLink<hal::UdpLink>> link_;
+  Runtime rt_;  // after the ports and the options it refers to
   LoopStats stats_;
-
-  sensing::ati::AtiSample sample_{};
-  bool have_sample_ = false;
-  std::uint64_t last_packet_ns_ = 0, next_stats_ns_ = 0;
-  std::uint32_t gap_cycles_reported_ = 0;
+  std::uint32_t cycle_us_ = 0;
+  std::uint64_t next_stats_ns_ = 0;
   bool stopping_ = false, done_ = false;
   std::uint64_t stop_deadline_ns_ = 0;
   int epoll_fd_ = -1, timer_fd_ = -1, signal_fd_ = -1;
