@@ -1,7 +1,13 @@
-// NUCLEO-H743ZI2 production image: the grinding cell (firmware/app/cell.hpp) on the board's
-// peripherals. FDCAN1 (1 Mbit/s, PD0/PD1 to a CAN transceiver) talks to the ATI NETCANOEM; the
-// Ethernet MAC (RMII, LAN8742A) carries RSI to the robot's KLI port through firmware/net's
-// ARP/IPv4/UDP stack; SysTick is the clock; IWDG1 resets the board if the loop stalls.
+// NUCLEO-H743ZI2 production image: the cell runtime (firmware/runtime/cell_runtime.hpp, the same
+// composition beltforced and the lockstep simulation run) on the board's peripherals. FDCAN1
+// (1 Mbit/s, PD0/PD1 to a CAN transceiver) carries the ATI NETCANOEM and the CANopen node (node ID
+// 0x10 by default, the dictionary of docs/beltforce.eds); the Ethernet MAC (RMII, LAN8742A)
+// carries RSI to the robot's KLI port through firmware/net's ARP/IPv4/UDP stack; SysTick is the
+// clock; IWDG1 resets the board if the loop stalls. The parameter record lives in the two-sector
+// flash store (bank 2, sectors 6/7): loaded at boot (fault 402 StoreCorrupt and the defaults when
+// it is unreadable), saved on 0x1010. After an IWDG reset fault 502 WatchdogReset is raised.
+// The IWDG starts first; every wait after it is bounded (FDCAN INIT handshakes, flash operations:
+// the flash wait kicks the IWDG through an erase) and a wait that expires is a fault.
 // Everything is polled from this one loop; no interrupts except SysTick.
 //
 // Network defaults (docs/wiring.md): this board 192.168.1.2, UDP port 49152 (the robot's RSI
@@ -11,8 +17,7 @@
 #include <cstdint>
 
 #include "boards/nucleo-h743zi/board.hpp"
-#include "firmware/app/cell.hpp"
-#include "firmware/app/cell_config.hpp"
+#include "firmware/runtime/cell_runtime.hpp"
 #include "firmware/net/udp_stack.hpp"
 #include "firmware/params/two_sector_store.hpp"
 #include "hal/stm32h7/eth_mac.hpp"
@@ -59,6 +64,14 @@ ParamFlash g_flash;
 static_assert(params::SectorFlash<ParamFlash>);
 params::TwoSectorStore<ParamFlash> g_store(g_flash);
 
+void kick_watchdog(void*) { g_wdg.kick(); }
+
+// This board's installation default: a stored set without a robot address serves the robot at
+// 192.168.1.1 (docs/wiring.md); a stored address wins.
+void board_defaults(void*, params::ParamSet& p) {
+  if (p.cell.rsi.robot.ipv4 == 0) p.cell.rsi.robot.ipv4 = kRobotIp;
+}
+
 net::NetConfig net_config() {
   net::NetConfig c;
   c.mac = board_mac();
@@ -70,34 +83,34 @@ net::NetConfig net_config() {
 }  // namespace
 
 int main() {
-  const bool watchdog_reset = g_wdg.caused_last_reset();
+  // The watchdog first (it also latches the reset cause for the runtime's boot).
+  (void)g_wdg.caused_last_reset();
+  (void)g_wdg.start(kWatchdogMs);
   SysTickClock::start(nucleo::kCoreHz);
   pins_fdcan1();
-  (void)g_can.init(FdcanConfig{nucleo::kFdcanKernelHz, 1'000'000, 750, 10});
+  const bool can_ok = g_can.init(FdcanConfig{nucleo::kFdcanKernelHz, 1'000'000, 750, 10});
+  g_wdg.kick();
+  g_flash.set_wait_hook(&kick_watchdog, nullptr);
   const net::NetConfig ncfg = net_config();
   (void)g_eth.init(ncfg.mac);  // no link yet is fine: poll_link() below keeps trying
   static net::UdpPort<EthMac> udp(g_eth, ncfg);
   (void)udp.resolve(kRobotIp);  // announce us to the robot and learn its MAC before its first packet
 
-  app::CellConfig cfg = app::default_cell_config();
-  cfg.rsi.robot.ipv4 = kRobotIp;
-  static app::Cell<Fdcan, net::UdpPort<EthMac>, SysTickClock> cell(g_can, udp, g_clock, cfg);
-  // TODO(app): app::Cell has no public way to raise Fault::WatchdogReset yet; the flag is read
-  // (and RCC_RSR cleared) so the next reset is attributed correctly.
-  (void)watchdog_reset;
-  cell.start();
-  g_wdg.start(kWatchdogMs);
+  runtime::RuntimeOptions opt;
+  opt.overrides = runtime::Overrides{&board_defaults, nullptr};
+  static runtime::CellRuntime<Fdcan, net::UdpPort<EthMac>, SysTickClock, params::TwoSectorStore<ParamFlash>, Iwdg> cell(
+      g_can, udp, g_clock, g_store, g_wdg, opt);
+  (void)cell.boot();  // record from flash (402 + defaults when corrupt), 502 after an IWDG reset
+  if (!can_ok) cell.raise_fault(Fault::CanBusOff);  // the controller never joined the bus
 
   std::uint64_t next_link_check = 0;
   for (;;) {
-    cell.poll();
+    cell.poll();  // RSI first, then CAN (node + sensor), then timers and the IWDG kick
     g_can.poll();
-    (void)cell.on_datagram();
     const std::uint64_t now = g_clock.now_ns();
     if (now >= next_link_check) {
       (void)g_eth.poll_link();
       next_link_check = now + 500'000'000u;
     }
-    g_wdg.kick();
   }
 }

@@ -190,6 +190,10 @@ class CellRuntime {
   }
   bool stop_sent() const { return stop_sent_; }
 
+  // A board-level fault (e.g. the CAN controller never joined the bus) into the cell's log: its
+  // reaction, history entry and EMCY follow as for any other.
+  void raise_fault(Fault f) { loop_.faults.raise(f); }
+
   params::CellStatus status() const {
     params::CellStatus st;
     st.state = loop_.sm.state;

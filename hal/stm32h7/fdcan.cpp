@@ -5,25 +5,30 @@
 namespace bf::stm32h7 {
 using namespace fdcan;
 
-void Fdcan::enter_config() {
+// The INIT handshakes are bounded (kMaxSpins register reads, far above the few kernel clocks the
+// M_CAN needs): a controller that never acknowledges (no kernel clock, a dead transceiver holding
+// the bus) must not hang the board before its watchdog is kicked again; the caller faults.
+bool Fdcan::enter_config() {
   r(CCCR) = r(CCCR) | (CCCR_INIT);
-  while ((r(CCCR) & CCCR_INIT) == 0) {
-  }
+  for (std::uint32_t n = 0; (r(CCCR) & CCCR_INIT) == 0; ++n)
+    if (n > kMaxSpins) return false;
   r(CCCR) = r(CCCR) | (CCCR_CCE);  // configuration change enable (only while INIT)
+  return true;
 }
 
-void Fdcan::leave_config() {
+bool Fdcan::leave_config() {
   r(CCCR) = r(CCCR) & (~(CCCR_CCE));
   r(CCCR) = r(CCCR) & (~(CCCR_INIT));
-  while ((r(CCCR) & CCCR_INIT) != 0) {
-  }
+  for (std::uint32_t n = 0; (r(CCCR) & CCCR_INIT) != 0; ++n)
+    if (n > kMaxSpins) return false;
+  return true;
 }
 
 bool Fdcan::init(const FdcanConfig& cfg) {
   const BitTiming bt = bit_timing(cfg.kernel_hz, cfg.bitrate, cfg.sample_permille);
   if (bt.brp == 0) return false;
   cfg_ = cfg;
-  enter_config();
+  if (!enter_config()) return false;
   // Classic CAN only (FDOE = BRSE = 0); automatic retransmission on (DAR = 0); TXP: pause two
   // bit times after each own frame so the NETCANOEM's burst of replies is never starved.
   r(CCCR) = (r(CCCR) & ~(CCCR_FDOE | CCCR_BRSE | CCCR_DAR)) | CCCR_TXP;
@@ -42,7 +47,7 @@ bool Fdcan::init(const FdcanConfig& cfg) {
   r(TXEFC) = 0;
   r(IE) = 0;  // polled
   r(IR) = 0xFFFFFFFFu;
-  leave_config();
+  if (!leave_config()) return false;
   status_ = {};
   return true;
 }
@@ -76,13 +81,12 @@ hal::IoResult Fdcan::set_filters(std::span<const hal::CanFilter> filters) {
   if (filters.size() > kMaxFilters) return hal::IoResult::Error;
   for (const auto& flt : filters)
     if (flt.id > 0x7FFu || flt.mask > 0x7FFu) return hal::IoResult::Error;  // standard IDs only
-  enter_config();
+  if (!enter_config()) return hal::IoResult::Error;
   const auto n = static_cast<std::uint32_t>(filters.size());
   for (std::uint32_t i = 0; i < n; ++i) *ram_word(layout_.std_filter_words + i) = std_filter(filters[i]);
   r(SIDFC) = sidfc(layout_, n);
   r(GFC) = gfc(n);
-  leave_config();
-  return hal::IoResult::Ok;
+  return leave_config() ? hal::IoResult::Ok : hal::IoResult::Error;
 }
 
 void Fdcan::poll() {

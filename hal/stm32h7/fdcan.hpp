@@ -45,8 +45,9 @@ class Fdcan {
   void poll();
 
  private:
-  void enter_config();
-  void leave_config();
+  static constexpr std::uint32_t kMaxSpins = 1'000'000;
+  bool enter_config();
+  bool leave_config();
   volatile std::uint32_t& r(std::uint32_t off) const { return *reinterpret_cast<volatile std::uint32_t*>(regs_ + off); }
   volatile std::uint32_t* ram_word(std::uint32_t word) const {
     return reinterpret_cast<volatile std::uint32_t*>(ram_ + 4 * word);

@@ -19,8 +19,12 @@ bool ParamFlash::unlock() const {
 void ParamFlash::lock() const { r(off(flash::CR(kB))) = r(off(flash::CR(kB))) | flash::CR_LOCK; }
 
 // Waits until the queued operation is done; false (flags cleared) on any error.
+// Bounded (kMaxSpins reads, ~8 s at 480 MHz, twice the datasheet's worst sector erase), calling
+// the board's hook every 4096 reads so its watchdog is kicked through an erase; false on expiry.
 bool ParamFlash::wait_done() const {
-  while ((r(off(flash::SR(kB))) & (flash::SR_QW | flash::SR_BSY | flash::SR_WBNE)) != 0) {
+  for (std::uint32_t n = 0; (r(off(flash::SR(kB))) & (flash::SR_QW | flash::SR_BSY | flash::SR_WBNE)) != 0; ++n) {
+    if (n > kMaxSpins) return false;
+    if ((n & 0xFFFu) == 0 && hook_ != nullptr) hook_(hook_ctx_);
   }
   const std::uint32_t sr = r(off(flash::SR(kB)));
   r(off(flash::CCR(kB))) = sr & (flash::SR_ERRORS | flash::SR_EOP);

@@ -37,6 +37,13 @@ class ParamFlash {
 
   std::uintptr_t address(std::uint8_t sector, std::uint32_t offset) const;
 
+  // Called while an erase or program is waited for (the board kicks its watchdog there).
+  void set_wait_hook(void (*hook)(void*), void* ctx) {
+    hook_ = hook;
+    hook_ctx_ = ctx;
+  }
+  static constexpr std::uint32_t kMaxSpins = 200'000'000;
+
  private:
   volatile std::uint32_t& r(std::uint32_t off) const { return *reinterpret_cast<volatile std::uint32_t*>(map_.regs + off); }
   bool unlock() const;
@@ -44,6 +51,8 @@ class ParamFlash {
   bool wait_done() const;
   void invalidate_dcache(std::uintptr_t addr, std::uint32_t len) const;
   Map map_{};
+  void (*hook_)(void*) = nullptr;
+  void* hook_ctx_ = nullptr;
 };
 
 }  // namespace bf::stm32h7

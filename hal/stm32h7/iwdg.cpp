@@ -11,8 +11,10 @@ bool Iwdg::start(std::uint32_t timeout_ms) {
   reg(iwdg::KR) = iwdg::kKeyUnlock;  // PR/RLR writable
   reg(iwdg::PR) = pr;
   reg(iwdg::RLR) = rlr;
-  while ((reg(iwdg::SR) & 0x7u) != 0) {  // PVU, RVU, WVU: the values reached the LSI domain
-  }
+  // PVU, RVU, WVU: the values reached the LSI domain (a few LSI periods; bounded: a watchdog that
+  // never takes its values reports failure instead of hanging the board).
+  for (std::uint32_t n = 0; (reg(iwdg::SR) & 0x7u) != 0; ++n)
+    if (n > 10'000'000u) return false;
   reg(iwdg::KR) = iwdg::kKeyReload;
   return true;
 }

@@ -1,0 +1,199 @@
+// The issue-12 case end to end on a real vcan: beltforced presses at 15 N on a spring belt (the
+// ATI emulator in this process turns the robot emulator's position into the contact wrench), a
+// PLC on the same bus starts the node and writes cell.f_ref_n (0x2200) = 20 N over SDO mid-FORCE,
+// and the force beltforced reports in TPDO1 moves to 20 N. (Before the runtime, the write was
+// acknowledged and ignored.) Limits widened for the emulated VM, as in beltforced_vcan_test.cpp.
+#include <poll.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "firmware/params/param_record.hpp"
+#include "firmware/params/param_table.hpp"
+#include "firmware/sensing/frames.hpp"
+#include "hal/linux/file_param_store.hpp"
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/socketcan_port.hpp"
+#include "hal/linux/udp_link.hpp"
+#include "host-tools/lib/emulators/ati_sensor_emulator.hpp"
+#include "host-tools/lib/emulators/robot_emulator.hpp"
+#include "tests/vcan/vcan_env.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace bf;
+using bf::vcan_test::Child;
+
+namespace {
+constexpr std::uint32_t kLoopback = 0x7F000001;
+constexpr double kSurfaceZ = 799.0, kStiffness = 15.0;  // 1 mm below the robot's start, 15 N/mm
+
+// The sensor on its own thread: the contact force of the robot's last reported Z, in the sensor
+// frame of its (fixed) orientation.
+struct SpringSensor {
+  hal::SocketCanPort port;
+  std::atomic<double> z{800.0};
+  std::atomic<bool> stop{false};
+  std::thread t;
+  SpringSensor(const std::string& ifname, const std::array<double, 6>& pose) {
+    CHECK_TEXT(port.open(ifname), port.error().c_str());
+    t = std::thread([this, pose] {
+      emulators::AtiEmulatorConfig cfg;
+      cfg.model_bus_timing = false;
+      cfg.turnaround_ns = 0;
+      cfg.gage_offset = {0, 0, 0, 0, 0, 0};  // no tare needed
+      const Rot3 r = sensing::rot_from_kuka_abc(fx::q16::from_double(pose[3]), fx::q16::from_double(pose[4]),
+                                                fx::q16::from_double(pose[5]));
+      emulators::AtiSensorEmulator emu(cfg, [this, r](double) {
+        const double f = kStiffness * std::max(0.0, kSurfaceZ - z.load());
+        emulators::WrenchSi w{};
+        for (std::size_t i = 0; i < 3; ++i) w[i] = r.m[2][i].to_double() * f;
+        return w;
+      });
+      const hal::MonotonicClock clock;
+      pollfd pf{port.fd(), POLLIN, 0};
+      while (!stop) {
+        poll(&pf, 1, 1);
+        emu.pump(port, clock.now_ns());
+      }
+    });
+  }
+  ~SpringSensor() {
+    stop = true;
+    t.join();
+  }
+};
+
+hal::CanFrame sdo_download(std::uint16_t index, std::uint8_t sub, std::uint32_t v) {
+  hal::CanFrame f;
+  f.id = 0x610;
+  f.dlc = 8;
+  f.data = {0x23, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8), sub,
+            static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v >> 16),
+            static_cast<std::uint8_t>(v >> 24)};
+  return f;
+}
+}  // namespace
+
+TEST_GROUP(BeltforcedFRef) {
+  std::string ifname;
+  void setup() override { ifname = bf::vcan_test::interface_or_fail(); }
+};
+
+TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
+  emu::RobotEmulatorConfig rc;
+  rc.timeout = 100000;  // count late cycles, never stop on them (the VM stalls)
+  SpringSensor sensor(ifname, rc.start_pose);
+  hal::SocketCanPort plc;
+  CHECK(plc.open(ifname));
+  const hal::CanFilter mine[] = {{0x190, 0x7FF}, {0x590, 0x7FF}};  // TPDO1, SDO responses of node 0x10
+  plc.set_filters(mine);
+
+  std::uint16_t port = 0;
+  {
+    hal::UdpLink probe;  // a free port, closed again for the daemon
+    probe.open(hal::Endpoint{kLoopback, 0});
+    port = probe.local().port;
+  }
+  const std::string path = "/tmp/bf_vcan_fref_" + std::to_string(getpid()) + ".bin";
+  {
+    params::ParamSet p = params::default_param_set();
+    p.cell.force_max_age_us = 200'000;
+    p.cell.sensor_timeout_us = 500'000;
+    p.cell.rsi_missing_limit_cycles = 100;
+    p.cell.step_budget_us = 100'000;
+    p.cell.rsi_late_limit = 100000;
+    p.cell.contact_stiffness_n_per_mm = fx::q16::from_double(kStiffness);
+    static std::array<std::uint8_t, params::kMaxRecord> rec{};
+    const std::size_t n = params::encode_record(p, 1, rec);
+    hal::FileParamStore store(path);
+    CHECK(store.save(std::span<const std::uint8_t>(rec.data(), n)) == hal::IoResult::Ok);
+  }
+  Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
+           "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", path, "--sensor-timeout-ms", "50",
+           "--approach-on-start", "yes"});
+  std::string line, log;
+  CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
+
+  emu::RobotEmulator robot(rc);
+  hal::UdpLink r;
+  CHECK(r.open(hal::Endpoint{kLoopback, 0}));
+  std::vector<std::pair<double, double>> tpdo;  // (t s, force N)
+  std::uint32_t write_abort = 0xFFFFFFFF;
+  bool started = false, unlocked = false, written = false;
+  const double kWriteAt = 3.0, kEnd = 6.5;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  while (now_s() < kEnd && robot.running()) {
+    const auto cycle_start = std::chrono::steady_clock::now();
+    const std::string pkt = robot.next_packet();
+    r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
+              hal::Endpoint{kLoopback, port});
+    pollfd pf{r.fd(), POLLIN, 0};
+    if (poll(&pf, 1, 4) > 0) {
+      std::array<std::uint8_t, 2048> buf{};
+      hal::Endpoint from{};
+      for (std::int32_t n; (n = r.receive(buf, from)) > 0;)
+        robot.on_reply(std::string_view(reinterpret_cast<const char*>(buf.data()), static_cast<std::size_t>(n)));
+    }
+    robot.end_cycle();
+    sensor.z = robot.actual()[2];
+    // the PLC
+    const double t = now_s();
+    if (!started && t > 1.0) {
+      hal::CanFrame nmt;
+      nmt.id = 0x000;
+      nmt.dlc = 2;
+      nmt.data[0] = 0x01;  // start: operational, TPDOs on
+      nmt.data[1] = 0x10;
+      plc.send(nmt);
+      started = true;
+    }
+    if (started && !unlocked && t > kWriteAt - 0.1) {
+      plc.send(sdo_download(0x2000, 0, params::kUnlockSignature));
+      unlocked = true;
+    }
+    if (unlocked && !written && t > kWriteAt) {
+      plc.send(sdo_download(0x2200, 0, static_cast<std::uint32_t>(fx::q16::from_int(20).raw())));
+      written = true;
+    }
+    hal::CanFrame f;
+    while (plc.receive(f) == hal::IoResult::Ok) {
+      if (f.id == 0x190)
+        tpdo.emplace_back(t, fx::q16::from_raw(static_cast<std::int32_t>(f.data[0] | (f.data[1] << 8) | (f.data[2] << 16) |
+                                                                          (static_cast<std::uint32_t>(f.data[3]) << 24)))
+                                 .to_double());
+      if (f.id == 0x590 && f.data[1] == 0x00 && f.data[2] == 0x22)
+        write_abort = f.data[0] == 0x60 ? 0u : static_cast<std::uint32_t>(f.data[4] | (f.data[5] << 8) | (f.data[6] << 16) |
+                                                                         (static_cast<std::uint32_t>(f.data[7]) << 24));
+    }
+    std::this_thread::sleep_until(cycle_start + std::chrono::milliseconds(4));
+  }
+  auto mean = [&](double a, double b) {
+    double s = 0;
+    int n = 0;
+    for (const auto& [t, f] : tpdo)
+      if (t >= a && t < b) {
+        s += f;
+        ++n;
+      }
+    return n ? s / n : -1.0;
+  };
+  const double before = mean(kWriteAt - 0.5, kWriteAt), after = mean(kEnd - 1.0, kEnd);
+  std::printf("\n  beltforced F_ref write over vcan: abort 0x%08X, TPDO1 force %.2f N before (0.5 s), %.2f N over the "
+              "last 1 s (%zu TPDO1 frames), robot late cycles %llu\n",
+              write_abort, before, after, tpdo.size(), static_cast<unsigned long long>(robot.counters().late));
+  UNSIGNED_LONGS_EQUAL(0, write_abort);
+  DOUBLES_EQUAL(15.0, before, 1.0);
+  DOUBLES_EQUAL(20.0, after, 1.0);
+  CHECK(d.signal(SIGTERM));
+  LONGS_EQUAL(0, d.wait());
+  std::remove(path.c_str());
+}
