@@ -71,7 +71,16 @@ bool Daemon::start() {
     std::fprintf(stderr, "beltforced: RSI: %s\n", udp_.error().c_str());
     return false;
   }
-  // The watchdog first: nothing after this may hang unseen.
+  // Signals arrive as events of the loop, never as asynchronous handlers; blocked before any
+  // thread exists (the software watchdog's monitor), so that no thread takes them by default.
+  sigset_t set;
+  sigemptyset(&set);
+  for (int s : {SIGTERM, SIGINT, SIGUSR1}) sigaddset(&set, s);
+  if (sigprocmask(SIG_BLOCK, &set, nullptr) < 0 || (signal_fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC)) < 0) {
+    std::fprintf(stderr, "beltforced: signalfd: %s\n", std::strerror(errno));
+    return false;
+  }
+  // The watchdog next: nothing after this may hang unseen.
   if (!watchdog_.start(opt_.watchdog_timeout_ms)) {
     std::fprintf(stderr, "beltforced: watchdog start failed\n");
     return false;
@@ -123,14 +132,6 @@ bool Daemon::start() {
   cycle_us_ = rt_.config().cycle_us;
   stats_ = LoopStats(cycle_us_, rt_.config().step_budget_us);
 
-  // signals arrive as events of the loop, never as asynchronous handlers
-  sigset_t set;
-  sigemptyset(&set);
-  for (int s : {SIGTERM, SIGINT, SIGUSR1}) sigaddset(&set, s);
-  if (sigprocmask(SIG_BLOCK, &set, nullptr) < 0 || (signal_fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC)) < 0) {
-    std::fprintf(stderr, "beltforced: signalfd: %s\n", std::strerror(errno));
-    return false;
-  }
   timer_fd_ = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
   const long period = static_cast<long>(rt_.config().ati.poll_period_ns);
   const itimerspec its{{0, period}, {0, period}};

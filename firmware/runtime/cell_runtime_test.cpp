@@ -1,0 +1,203 @@
+// CellRuntime on stand-in HAL types (portable: also runs on the Cortex-M7 target): the boot rules
+// (stored record, corrupt store, watchdog reset), the CAN fault watch, the bounded work per call
+// with the robot's reply first, and the bumpless gain rule. The closed-loop behaviour with the
+// emulated sensor and robot is in tests/host/runtime_live_config_test.cpp and cell_integration_test.cpp.
+#include "firmware/runtime/cell_runtime.hpp"
+
+#include <array>
+#include <cstring>
+#include <memory>
+
+#include "firmware/params/param_record.hpp"
+#include "firmware/rsi/rsi_test_packets.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace bf::runtime {
+namespace {
+
+constexpr hal::Endpoint kRobot{0x0A000002, 49152};
+
+struct FakeCan {
+  std::array<hal::CanFrame, 256> rx{};
+  std::size_t head = 0, count = 0;
+  std::uint32_t sent = 0;
+  hal::CanStatus st{};
+  void push(const hal::CanFrame& f) {
+    rx[(head + count) % rx.size()] = f;
+    ++count;
+  }
+  hal::IoResult send(const hal::CanFrame&) {
+    ++sent;
+    return hal::IoResult::Ok;
+  }
+  hal::IoResult receive(hal::CanFrame& f) {
+    if (count == 0) return hal::IoResult::WouldBlock;
+    f = rx[head];
+    head = (head + 1) % rx.size();
+    --count;
+    return hal::IoResult::Ok;
+  }
+  hal::IoResult set_filters(std::span<const hal::CanFilter>) { return hal::IoResult::Ok; }
+  hal::CanStatus status() const { return st; }
+};
+struct FakeLink {
+  std::array<std::uint8_t, 512> in{};
+  std::int32_t in_len = 0;
+  std::uint32_t replies = 0;
+  std::int32_t receive(std::span<std::uint8_t> buf, hal::Endpoint& from) {
+    if (in_len == 0) return 0;
+    std::memcpy(buf.data(), in.data(), static_cast<std::size_t>(in_len));
+    from = kRobot;
+    const std::int32_t n = in_len;
+    in_len = 0;
+    return n;
+  }
+  hal::IoResult send_to(std::span<const std::uint8_t>, const hal::Endpoint&) {
+    ++replies;
+    return hal::IoResult::Ok;
+  }
+  void give(std::string_view p) {
+    std::memcpy(in.data(), p.data(), p.size());
+    in_len = static_cast<std::int32_t>(p.size());
+  }
+};
+struct FakeClock {
+  std::uint64_t t = 1'000'000;
+  std::uint64_t now_ns() const { return t; }
+};
+struct FakeStore {
+  std::array<std::uint8_t, params::kMaxRecord> rec{};
+  std::int32_t len = 0;
+  bool unreadable = false;
+  std::int32_t load(std::span<std::uint8_t> out) {
+    if (unreadable) return -1;
+    std::memcpy(out.data(), rec.data(), static_cast<std::size_t>(len));
+    return len;
+  }
+  hal::IoResult save(std::span<const std::uint8_t> r) {
+    std::memcpy(rec.data(), r.data(), r.size());
+    len = static_cast<std::int32_t>(r.size());
+    return hal::IoResult::Ok;
+  }
+};
+struct FakeWatchdog {
+  bool reset_cause = false;
+  std::uint32_t kicks = 0;
+  bool start(std::uint32_t) { return true; }
+  void kick() { ++kicks; }
+  bool caused_last_reset() const { return reset_cause; }
+};
+
+using Rt = CellRuntime<FakeCan, FakeLink, FakeClock, FakeStore, FakeWatchdog>;
+
+struct Fixture {
+  FakeCan can;
+  FakeLink link;
+  FakeClock clock;
+  FakeStore store;
+  FakeWatchdog wd;
+  Rt rt{can, link, clock, store, wd};
+  explicit Fixture(bool with_record = true) {
+    if (with_record) {
+      params::ParamSet p = params::default_param_set();
+      p.cell.rsi.robot = kRobot;
+      p.cell.f_ref_n = app::q16::from_int(12);
+      store.len = static_cast<std::int32_t>(params::encode_record(p, 1, std::span<std::uint8_t>(store.rec)));
+    }
+  }
+};
+
+// Large (the node keeps two parameter sets and a record buffer): on the heap of the test image,
+// never on its stack.
+std::unique_ptr<Fixture> make(bool with_record = true) { return std::make_unique<Fixture>(with_record); }
+
+hal::CanFrame sdo_upload(std::uint16_t index) {
+  hal::CanFrame f;
+  f.id = 0x610;
+  f.dlc = 8;
+  f.data = {0x40, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8), 0, 0, 0, 0, 0};
+  return f;
+}
+
+}  // namespace
+
+TEST_GROUP(CellRuntime){};
+
+TEST(CellRuntime, BootAppliesTheStoredRecord) {
+  auto p = make();
+  Fixture& f = *p;
+  CHECK(f.rt.boot());
+  CHECK(f.rt.config().f_ref_n == app::q16::from_int(12));
+  CHECK(f.rt.config().rsi.robot == kRobot);
+  CHECK(f.rt.faults().latched() == Fault::None);
+  UNSIGNED_LONGS_EQUAL(0, f.rt.faults().count(Fault::StoreCorrupt));
+  UNSIGNED_LONGS_EQUAL(1, f.rt.counters().sets_applied);
+}
+
+TEST(CellRuntime, CorruptStoreBootsWithDefaultsAndFault402) {
+  auto p = make();
+  Fixture& f = *p;
+  f.store.rec[20] ^= 0x5A;  // a flipped bit: CRC mismatch
+  CHECK(f.rt.boot());
+  UNSIGNED_LONGS_EQUAL(1, f.rt.faults().count(Fault::StoreCorrupt));
+  CHECK(f.rt.config().f_ref_n == app::q16::from_int(15));  // the default
+}
+
+TEST(CellRuntime, WatchdogResetIsFault502AtBoot) {
+  auto p = make();
+  Fixture& f = *p;
+  f.wd.reset_cause = true;
+  CHECK(f.rt.boot());
+  UNSIGNED_LONGS_EQUAL(1, f.rt.faults().count(Fault::WatchdogReset));
+  f.rt.tick();
+  CHECK(f.wd.kicks > 0);
+}
+
+TEST(CellRuntime, CanFaultWatchFromThePortStatus) {
+  auto p = make();
+  Fixture& f = *p;
+  CHECK(f.rt.boot());
+  f.can.st.state = hal::CanBusState::ErrorPassive;
+  f.rt.poll_can();
+  f.rt.poll_can();
+  UNSIGNED_LONGS_EQUAL(1, f.rt.faults().count(Fault::CanErrorPassive));  // on entering, once
+  f.can.st.rx_overflows = 3;
+  f.rt.poll_can();
+  UNSIGNED_LONGS_EQUAL(1, f.rt.faults().count(Fault::CanRxOverflow));
+  CHECK(f.rt.faults().latched() == Fault::None);  // both counted
+  f.can.st.state = hal::CanBusState::BusOff;
+  f.rt.poll_can();
+  CHECK(f.rt.faults().latched() == Fault::CanBusOff);  // latching (retract)
+}
+
+// 200 SDO requests queued ahead of the robot's packet: the packet is answered in the same call
+// after at most kCanBeforeStep frames; the rest waits for poll_can(), at most kMaxCanFrames per call.
+TEST(CellRuntime, RobotReplyBeforeAnSdoFlood) {
+  auto p = make();
+  Fixture& f = *p;
+  CHECK(f.rt.boot());
+  for (int i = 0; i < 200; ++i) f.can.push(sdo_upload(0x1017));
+  f.link.give(rsi::test_packets::kMinimal);
+  const RsiPoll r = f.rt.poll_rsi();
+  UNSIGNED_LONGS_EQUAL(1, r.packets);
+  UNSIGNED_LONGS_EQUAL(1, f.link.replies);
+  UNSIGNED_LONGS_EQUAL(Rt::kCanBeforeStep, f.rt.counters().can_frames);
+  f.rt.poll_can();
+  UNSIGNED_LONGS_EQUAL(Rt::kCanBeforeStep + Rt::kMaxCanFrames, f.rt.counters().can_frames);
+  CHECK(f.rt.counters().can_deferred >= 2);
+}
+
+TEST(CellRuntime, GainChangeShiftsTheIntegralAgainstThePTerm) {
+  app::CellConfig a = app::default_cell_config(), b = a;
+  b.pid.base.kp = a.pid.base.kp + app::q16::from_double(0.1);
+  control::FuzzyPidOutput last;
+  last.e = app::q16::from_double(0.1);
+  app::CellLoopState s;
+  const double i0 = a.pid.i_limit.to_double() / 2;
+  control::set_integral(s.pid, app::q16::from_double(i0));
+  bumpless_gains(a, b, last, s);
+  DOUBLES_EQUAL(i0 - 0.1 * 0.1, static_cast<double>(s.pid.i_q48 >> 32) / 65536.0, 1e-4);  // P term +0.01: integral -0.01
+}
+
+}  // namespace bf::runtime
