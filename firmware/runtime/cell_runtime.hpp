@@ -11,7 +11,8 @@
 //                   the sensor's start-up begins. The board starts its watchdog itself, before
 //                   any wait that could hang.
 //   poll_rsi()      at most kMaxDatagrams datagrams; for each robot packet: the CAN frames that
-//                   came with it (at most kCanBeforeStep), gravity compensation with the packet's
+//                   came with it (at most kCanBeforeStep = 32: a sample at most a few ms old on a
+//                   loaded bus), gravity compensation with the packet's
 //                   pose, one cell step, the reply. The robot's reply is served before any other
 //                   CAN traffic: a flood of SDO requests cannot delay it beyond kCanBeforeStep frames.
 //   poll_can()      at most kMaxCanFrames frames: the node's (NMT, SDO) first, the rest to the
@@ -99,7 +100,7 @@ template <hal::CanPort Can, hal::DatagramPort Link, hal::Clock Clk, hal::ParamSt
 class CellRuntime {
  public:
   static constexpr int kMaxCanFrames = 32;   // per poll_can()
-  static constexpr int kCanBeforeStep = 8;   // per robot packet, before its step
+  static constexpr int kCanBeforeStep = 32;  // per robot packet, before its step (the freshest sample)
   static constexpr int kMaxDatagrams = 4;    // per poll_rsi()
 
   // The parameter node's view of the cell (params::CellLink).
@@ -417,10 +418,14 @@ class CellRuntime {
     gap_reported_ = false;
   }
 
-  // Never capture a bias under load: the newest compensated force must be below the contact threshold.
+  // Never capture a bias under load: the newest compensated force must be below the contact
+  // threshold. Before the robot's first pose nothing has moved the tool (no correction was ever
+  // sent), and compensation without its pose would be meaningless: not in contact.
   void do_tare() {
-    bool in_contact = true;
-    if (have_sample_) {
+    bool in_contact = false;
+    if (!have_sample_) {
+      in_contact = true;  // nothing to judge by: the driver refuses (not ready) anyway
+    } else if (have_pose_) {
       const Wrench6 belt = sensing::compensate(gravity_, sample_.wrench, pose_);
       const q16 f_n = -(model_.press_sign * belt[static_cast<std::size_t>(model_.axis)]);
       in_contact = cfg().contact_threshold_n < fx::abs(f_n);

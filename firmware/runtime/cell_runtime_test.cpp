@@ -171,13 +171,13 @@ TEST(CellRuntime, CanFaultWatchFromThePortStatus) {
   CHECK(f.rt.faults().latched() == Fault::CanBusOff);  // latching (retract)
 }
 
-// 200 SDO requests queued ahead of the robot's packet: the packet is answered in the same call
+// 250 SDO requests queued ahead of the robot's packet: the packet is answered in the same call
 // after at most kCanBeforeStep frames; the rest waits for poll_can(), at most kMaxCanFrames per call.
 TEST(CellRuntime, RobotReplyBeforeAnSdoFlood) {
   auto p = make();
   Fixture& f = *p;
   CHECK(f.rt.boot());
-  for (int i = 0; i < 200; ++i) f.can.push(sdo_upload(0x1017));
+  for (int i = 0; i < 250; ++i) f.can.push(sdo_upload(0x1017));
   f.link.give(rsi::test_packets::kMinimal);
   const RsiPoll r = f.rt.poll_rsi();
   UNSIGNED_LONGS_EQUAL(1, r.packets);

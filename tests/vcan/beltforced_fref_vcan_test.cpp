@@ -120,7 +120,15 @@ TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
            "--approach-on-start", "yes"});
   std::string line, log;
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
+  // the sensor's start-up must be done before the session starts the approach (a TCG VM is slow)
+  bool running = false;
+  for (int i = 0; i < 20 && !running; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    CHECK(d.signal(SIGUSR1));
+    CHECK_TEXT(d.wait_for("ati: state=", 3000, line, log), log.c_str());
+    running = line.find("ati: state=2 ") != std::string::npos;
+  }
+  CHECK_TEXT(running, log.c_str());
 
   emu::RobotEmulator robot(rc);
   hal::UdpLink r;
