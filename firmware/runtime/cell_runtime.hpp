@@ -354,8 +354,12 @@ class CellRuntime {
     last_can_ = cs;
   }
 
+  // RsiPacketsMissing (Hold) once a gap while correcting exceeds rsi_missing_limit_cycles. A
+  // silence past the session gap is the end of the robot's RSI session instead: the next packet
+  // opens a new one, which while correcting is RsiSessionRestarted (the link's rule, rsi_session.hpp).
   void watch_rsi_gap(std::uint64_t now) {
     if (!have_packet_ || gap_reported_ || now <= last_packet_ns_) return;
+    if (rsi::silent_too_long(link_->config().session, link_->session(), now)) return;
     const std::uint64_t cycles = (now - last_packet_ns_) / (std::uint64_t{cfg().cycle_us} * 1000u);
     if (cycles > cfg().rsi_missing_limit_cycles && app::correcting(loop_.sm)) {
       app::on_rsi_gap(cfg(), loop_, static_cast<std::uint32_t>(cycles));
