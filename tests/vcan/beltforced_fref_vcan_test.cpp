@@ -136,10 +136,13 @@ TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
   std::vector<std::pair<double, double>> tpdo;  // (t s, force N)
   std::uint32_t write_abort = 0xFFFFFFFF;
   bool started = false, unlocked = false, written = false;
+  // Time is the robot's: one 4 ms cycle per packet the cell stepped (a slow VM stretches the wall
+  // clock, not the cell's progress).
   const double kWriteAt = 3.0, kEnd = 6.5;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  int cycles = 0;
+  auto now_s = [&] { return cycles * 0.004; };
   while (now_s() < kEnd && robot.running()) {
+    ++cycles;
     const auto cycle_start = std::chrono::steady_clock::now();
     const std::string pkt = robot.next_packet();
     r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
