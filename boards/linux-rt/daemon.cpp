@@ -168,13 +168,11 @@ int Daemon::run() {
       return 1;
     }
     const std::uint64_t now = clock_.now_ns();
-    // The robot's packet first (the runtime takes the sensor frames that came with it), then
-    // the rest of the bus, then the timers.
-    for (int i = 0; i < n; ++i)
-      if (evs[static_cast<std::size_t>(i)].data.fd == udp_.fd()) on_rsi(now);
     for (int i = 0; i < n; ++i) {
       const int fd = evs[static_cast<std::size_t>(i)].data.fd;
-      if (fd == can_.fd()) {
+      if (fd == udp_.fd()) {
+        on_rsi(now);
+      } else if (fd == can_.fd()) {
         rt_.poll_can();
       } else if (fd == timer_fd_) {
         std::uint64_t ticks = 0;

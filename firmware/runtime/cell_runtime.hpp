@@ -17,7 +17,7 @@
 //                   CAN traffic: a flood of SDO requests cannot delay it beyond kCanBeforeStep frames.
 //   poll_can()      at most kMaxCanFrames frames: the node's (NMT, SDO) first, the rest to the
 //                   sensor driver; the driver's next request; the CAN fault watch.
-//   tick()          timers: driver timeouts, the node's heartbeat/TPDO/EMCY/deferred resets, the
+//   tick()          timers: the node's heartbeat/TPDO/EMCY/deferred resets, the
 //                   RSI gap watch, the watchdog kick.
 //   poll()          poll_rsi(), poll_can(), tick(): a main loop that calls this often needs nothing else.
 // A call that stops at its bound leaves the rest queued for the next call and counts it
@@ -155,10 +155,9 @@ class CellRuntime {
     watch_can();
   }
 
+  // (The sensor driver's next request goes out in poll_can(), which every main loop calls too.)
   void tick() {
     const std::uint64_t now = clock_.now_ns();
-    hal::CanFrame tx;
-    if (driver_->next_tx(now, tx) && can_.send(tx) != hal::IoResult::Ok) driver_->tx_refused();
     take_samples();
     node_.tick(now);
     apply_if_changed();
