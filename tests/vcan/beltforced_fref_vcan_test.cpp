@@ -201,10 +201,13 @@ TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
   std::printf("\n  beltforced F_ref write over vcan: abort 0x%08X, TPDO1 force %.2f N before (0.5 s), %.2f N over the "
               "last 1 s (%zu TPDO1 frames), robot late cycles %llu\n",
               write_abort, before, after, tpdo.size(), static_cast<unsigned long long>(robot.counters().late));
-  UNSIGNED_LONGS_EQUAL(0, write_abort);
-  DOUBLES_EQUAL(15.0, before, 1.0);
-  DOUBLES_EQUAL(20.0, after, 1.0);
   CHECK(d.signal(SIGTERM));
+  std::string latched;  // the daemon's final report names any latched fault
+  if (d.wait_for("cell: latched", 3000, line, log)) latched = line;
   LONGS_EQUAL(0, d.wait());
+  std::printf("  daemon: %s\n", latched.c_str());
+  UNSIGNED_LONGS_EQUAL(0, write_abort);
+  DOUBLES_EQUAL_TEXT(15.0, before, 1.0, latched.c_str());
+  DOUBLES_EQUAL_TEXT(20.0, after, 1.0, latched.c_str());
   std::remove(path.c_str());
 }
