@@ -173,17 +173,17 @@ int Daemon::run() {
       if (fd == udp_.fd()) {
         on_rsi(now);
       } else if (fd == can_.fd()) {
-        rt_.poll_can();
+        rt_.poll_can(now);
       } else if (fd == timer_fd_) {
         std::uint64_t ticks = 0;
         while (::read(timer_fd_, &ticks, sizeof ticks) > 0) {
         }
-        on_timer();
+        on_timer(now);
       } else if (fd == signal_fd_) {
         on_signals();
       }
     }
-    if (n == 0) on_timer();
+    if (n == 0) on_timer(now);
     if (stopping_ && (rt_.stop_sent() || clock_.now_ns() >= stop_deadline_ns_)) done_ = true;  // replied, or the robot was silent
   }
   watchdog_.stop();
@@ -207,14 +207,13 @@ void Daemon::on_signals() {
   }
 }
 
-void Daemon::on_timer() {
-  rt_.poll_can();
-  rt_.tick();
+void Daemon::on_timer(std::uint64_t now) {
+  rt_.poll_can(now);
+  rt_.tick(now);
   if (rt_.config().cycle_us != cycle_us_) {  // a new cycle (written in IDLE): statistics in the new cycle
     cycle_us_ = rt_.config().cycle_us;
     stats_ = LoopStats(cycle_us_, rt_.config().step_budget_us);
   }
-  const std::uint64_t now = clock_.now_ns();
   if (next_stats_ns_ != 0 && now >= next_stats_ns_) {
     print_status();
     next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;

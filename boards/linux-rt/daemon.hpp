@@ -54,7 +54,7 @@ class Daemon {
 
  private:
   void on_signals();
-  void on_timer();
+  void on_timer(std::uint64_t now);
   void on_rsi(std::uint64_t t_wake);
   void print_status() const;
   runtime::RuntimeOptions runtime_options();

@@ -20,6 +20,7 @@
 //   tick()          timers: the node's heartbeat/TPDO/EMCY/deferred resets, the
 //                   RSI gap watch, the watchdog kick.
 //   poll()          poll_rsi(), poll_can(), tick(): a main loop that calls this often needs nothing else.
+// poll_can(now) and tick(now) take a time the board read already (one clock read per loop pass).
 // A call that stops at its bound leaves the rest queued for the next call and counts it
 // (RuntimeCounters::can_deferred / rsi_deferred).
 //
@@ -130,25 +131,27 @@ class CellRuntime {
     return ok;
   }
 
+  // The clock is read once on entry and once per reply (a clock read is not free everywhere:
+  // emulated machines trap it).
   RsiPoll poll_rsi() {
     RsiPoll r;
+    std::uint64_t now = clock_.now_ns();
     for (int k = 0; k < kMaxDatagrams; ++k) {
-      const std::uint64_t now = clock_.now_ns();
       const rsi::PollResult p = link_->poll(now);
       if (p.event == rsi::LinkEvent::Idle) return r;
       if (p.session != rsi::SessionTrigger::None) on_new_session(p.session, r);
       if (p.event != rsi::LinkEvent::Packet) continue;  // a greeting, or counted by the link under its fault
-      serve_packet(now);
+      now = serve_packet(now);
       ++r.packets;
-      r.last_reply_ns = clock_.now_ns();
+      r.last_reply_ns = now;
       if (stop_sent_) return r;
     }
     ++n_.rsi_deferred;
     return r;
   }
 
-  void poll_can() {
-    const std::uint64_t now = clock_.now_ns();
+  void poll_can() { poll_can(clock_.now_ns()); }
+  void poll_can(std::uint64_t now) {
     drain_can(kMaxCanFrames, now);
     hal::CanFrame tx;
     if (driver_->next_tx(now, tx) && can_.send(tx) != hal::IoResult::Ok) driver_->tx_refused();
@@ -156,8 +159,8 @@ class CellRuntime {
   }
 
   // (The sensor driver's next request goes out in poll_can(), which every main loop calls too.)
-  void tick() {
-    const std::uint64_t now = clock_.now_ns();
+  void tick() { tick(clock_.now_ns()); }
+  void tick(std::uint64_t now) {
     take_samples();
     node_.tick(now);
     apply_if_changed();
@@ -170,8 +173,9 @@ class CellRuntime {
 
   void poll() {
     (void)poll_rsi();
-    poll_can();
-    tick();
+    const std::uint64_t now = clock_.now_ns();
+    poll_can(now);
+    tick(now);
   }
 
   // Applies a command now (between cycles); false when the present state refuses it.
@@ -380,7 +384,8 @@ class CellRuntime {
     }
   }
 
-  void serve_packet(std::uint64_t t_in) {
+  // Returns the time the reply went out.
+  std::uint64_t serve_packet(std::uint64_t t_in) {
     drain_can(kCanBeforeStep, t_in);  // the sensor frames that came with the packet, bounded
     const rsi::RobPacket& pkt = link_->packet();
     if (pkt.has(rsi::kRIst)) {
@@ -412,13 +417,15 @@ class CellRuntime {
       stop_sent_ = true;
     }
     if (link_->reply(rep) != hal::IoResult::Ok) ++n_.reply_failures;
-    const std::uint64_t us = (clock_.now_ns() - t_in) / 1000u;
+    const std::uint64_t t_out = clock_.now_ns();
+    const std::uint64_t us = (t_out - t_in) / 1000u;
     n_.step_us = us > 0xFFFF ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(us);
     if (n_.step_us > n_.step_max_us) n_.step_max_us = n_.step_us;
     ++n_.packets;
     last_packet_ns_ = t_in;
     have_packet_ = true;
     gap_reported_ = false;
+    return t_out;
   }
 
   // Never capture a bias under load: the newest compensated force must be below the contact
