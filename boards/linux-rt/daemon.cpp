@@ -165,18 +165,15 @@ int Daemon::run() {
       return 1;
     }
     const std::uint64_t now = clock_.now_ns();
-    // The robot's packet first (the runtime takes the sensor frames that came with it), then
-    // the rest of the bus, then the timers.
-    for (int i = 0; i < n; ++i)
-      if (evs[static_cast<std::size_t>(i)].data.fd == udp_.fd()) on_rsi(now);
     for (int i = 0; i < n; ++i) {
       const int fd = evs[static_cast<std::size_t>(i)].data.fd;
-      if (fd == can_.fd()) rt_.poll_can();
+      if (fd == udp_.fd()) on_rsi(now);
+      else if (fd == can_.fd()) rt_.poll_can(now);
       else if (fd == signal_fd_) on_signals();
     }
     // The tick runs when due, whatever woke the loop: a stream of CAN frames or robot packets
     // cannot starve the sensor polling, the node's timers or the watchdog kick.
-    if (tick_.due(clock_.now_ns())) on_timer();
+    if (const std::uint64_t t = clock_.now_ns(); tick_.due(t)) on_timer(t);
     if (stopping_ && (rt_.stop_sent() || clock_.now_ns() >= stop_deadline_ns_)) done_ = true;  // replied, or the robot was silent
   }
   watchdog_.stop();
@@ -200,9 +197,9 @@ void Daemon::on_signals() {
   }
 }
 
-void Daemon::on_timer() {
-  rt_.poll_can();
-  rt_.tick();
+void Daemon::on_timer(std::uint64_t now) {
+  rt_.poll_can(now);
+  rt_.tick(now);
   if (rt_.faults().latched() != last_latched_) {  // said once, when it latches (and when it clears)
     last_latched_ = rt_.faults().latched();
     std::printf("beltforced: %s fault %u %s (state %u)\n", last_latched_ == Fault::None ? "cleared" : "latched",
@@ -213,7 +210,6 @@ void Daemon::on_timer() {
     cycle_us_ = rt_.config().cycle_us;
     stats_ = LoopStats(cycle_us_, rt_.config().step_budget_us);
   }
-  const std::uint64_t now = clock_.now_ns();
   if (next_stats_ns_ != 0 && now >= next_stats_ns_) {
     print_status();
     next_stats_ns_ = now + std::uint64_t{opt_.stats_interval_s} * 1'000'000'000u;
