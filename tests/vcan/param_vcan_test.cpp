@@ -27,7 +27,9 @@ std::uint16_t free_udp_port() {
 
 // Runs the tool to completion; returns its exit status, output in `out`.
 int tool(const std::string& ifname, const std::vector<std::string>& args, std::string& out) {
-  std::vector<std::string> argv{std::string(BF_BIN_DIR) + "/beltforce", "param", "--can", ifname};
+  // SDO timeout 5 s, not the tool's 1 s: the emulated guest on a loaded host stalls for a second
+  // now and then (a node that never answers still fails).
+  std::vector<std::string> argv{std::string(BF_BIN_DIR) + "/beltforce", "param", "--can", ifname, "--timeout", "5000"};
   argv.insert(argv.end(), args.begin(), args.end());
   Child c(argv);
   std::string line;
