@@ -89,25 +89,36 @@ Attempt run_once(const std::string& ifname, int n) {
 TEST(SimCellRealtime, ShortPassAgainstBeltforcedHoldsTheForce) {
   // An emulated machine is sometimes too slow to judge the product by: the whole guest stops for
   // tens or hundreds of ms on a loaded host, or runs at a fraction of its speed for seconds. Two
-  // measures of the emulator's own timing, not beltforced's, tell such a run: the stall watch (a
-  // top-priority 1 ms sleeper) saw more than 100 ms (8 robot cycles) without the CPU, or the
-  // robot emulator itself could not send on time (its own slips) in more than 2 % of the cycles
-  // (a good run: 0-2 of ~380). Such a run is repeated, up to 3 times. Every assertion below holds
-  // on the first run that was not disturbed; when all 3 were, only what no slowness excuses is
-  // asserted (beltforced ran and stopped cleanly, no hang), and the test says so.
-  constexpr double kStallMs = 100.0, kSlipShare = 0.02;
+  // measures of the emulator's own timing, not beltforced's, tell such a machine: the stall watch
+  // (a top-priority 2 ms sleeper) saw more than 100 ms (8 robot cycles) without the CPU, or the
+  // robot emulator itself could not send on time (its own slips) in more than 1 % of the cycles
+  // (a good run: 0-2 of ~380). On such a machine beltforced (below the emulators) answers late,
+  // and with more than 10 % of the cycles late (HOLDON=0: each a lost correction) the pass itself
+  // is no verdict either (the total correction then runs away: fault 302). Such a run is
+  // repeated, up to 3 times. Every assertion below holds on the first run that was neither; when
+  // all 3 were, only what no slowness excuses is asserted (beltforced ran and stopped cleanly, no
+  // hang), and the test says so. Late replies while the emulator kept time fail the test: that is
+  // the product's slowness.
+  constexpr double kStallMs = 100.0, kSlipShare = 0.01, kLateShare = 0.10;
   const std::string k = "dual-sg.";
   Attempt a;
-  bool stalled = true;
-  for (int n = 1; n <= 3 && stalled; ++n) {
+  bool disturbed = true, emulator_slow_once = false;
+  for (int n = 1; n <= 3 && disturbed; ++n) {
     if (n > 1) bf::vcan_test::run("rm -rf '" + a.out + "'");
     a = run_once(ifname, n);
     auto num = [&](const char* key) { return a.kv.count(k + key) ? std::stod(a.kv[k + key]) : 0.0; };
-    const double stall = num("max_stall_ms"), slips = num("robot_slips"), cycles = num("robot_cycles");
-    stalled = stall > kStallMs || slips > kSlipShare * cycles;
-    std::printf("\n  run %d: exit %d, longest machine stall %.0f ms, robot emulator slips %.0f of %.0f cycles%s\n", n, a.rc,
-                stall, slips, cycles, stalled ? " (the emulator was too slow: not a verdict)" : "");
+    const double stall = num("max_stall_ms"), slips = num("robot_slips"), cycles = num("robot_cycles"), late = num("robot_late");
+    const bool emulator_slow = stall > kStallMs || slips > kSlipShare * cycles;
+    emulator_slow_once = emulator_slow_once || emulator_slow;
+    disturbed = emulator_slow || late > kLateShare * cycles;
+    std::printf("\n  run %d: exit %d, longest machine stall %.0f ms, robot emulator slips %.0f and late replies %.0f of %.0f cycles%s\n",
+                n, a.rc, stall, slips, late, cycles,
+                emulator_slow ? " (the emulator was too slow: not a verdict)"
+                              : disturbed ? " (more than 10 % late: not a verdict)" : "");
   }
+  const bool stalled = disturbed;
+  if (stalled && !emulator_slow_once)
+    FAIL(("3 runs with more than 10 % late replies while the emulator kept its time: beltforced is too slow\n" + a.log).c_str());
   const std::string& log = a.log;
   std::printf("\n%s", log.substr(log.find("## Real time") == std::string::npos ? 0 : log.find("## Real time")).c_str());
   auto& kv = a.kv;

@@ -122,7 +122,7 @@ void set_fifo(int prio) {
 }
 
 // How long this machine stopped running us: a thread at the top SCHED_FIFO priority (where
-// permitted) sleeps 1 ms at a time and records how much later it woke. On an emulated machine
+// permitted) sleeps 2 ms at a time and records how much later it woke. On an emulated machine
 // (TCG, a loaded host) the whole guest stalls now and then for tens or hundreds of ms; a run with
 // such stalls says how slow the emulator was, not how the cell works (tests retry it).
 class StallWatch {
@@ -153,7 +153,7 @@ class StallWatch {
   StallWatch& operator=(const StallWatch&) = delete;
 
  private:
-  static constexpr std::uint64_t kPeriodNs = 1'000'000;
+  static constexpr std::uint64_t kPeriodNs = 2'000'000;  // 500 wake-ups a second: cheap even under TCG
   RealtimeFacts& facts_;
   std::atomic<bool> stop_{false};
   double max_ms_ = 0;
