@@ -98,15 +98,7 @@ class Session {
     }
     return format_with_unit(e, read(e));
   }
-  void write(const Entry& e, std::int64_t v) {
-    std::vector<std::uint8_t> b(wire_size(e));
-    auto u = static_cast<std::uint64_t>(v);
-    for (auto& x : b) {
-      x = static_cast<std::uint8_t>(u & 0xFF);
-      u >>= 8;
-    }
-    sdo().download(e.index, e.sub, b);
-  }
+  void write(const Entry& e, std::int64_t v) { sdo().download(e.index, e.sub, wire_bytes(e, v)); }
 
  private:
   Options opt_;
@@ -272,8 +264,7 @@ int do_action(Session& s, const std::vector<std::string>& a) {
       return 0;
     }
     const Entry& e = resolve(arg(1));
-    if (entry_type(e) == PType::Str) s.sdo().download(e.index, e.sub, std::vector<std::uint8_t>(arg(2).begin(), arg(2).end()));
-    else s.write(e, parse_value(e, arg(2)));
+    s.sdo().download(e.index, e.sub, parse_wire(e, arg(2)));
     std::printf("%s = %s\n", e.name.c_str(), s.read_text(e).c_str());
     return 0;
   }
@@ -303,9 +294,8 @@ int do_action(Session& s, const std::vector<std::string>& a) {
   }
   if (act == "cmd") {
     const std::string& w = arg(1);
-    if (w == "enable" || w == "disable") s.write(resolve("cmd.enable"), w == "enable" ? 1 : 0);
-    else if (w == "approach" || w == "retract" || w == "reset" || w == "tare") s.write(resolve("cmd." + w), 1);
-    else throw std::invalid_argument("cmd: enable|disable|approach|retract|reset|tare");
+    const CommandWrite c = command_write(w);  // throws for an unknown word, naming the known ones
+    s.write(*c.entry, c.value);
     std::printf("%s accepted\n", w.c_str());
     return 0;
   }

@@ -127,7 +127,11 @@ int run_sim_cell(const bf::cli::Args& args) {
       if (!speed_gain.empty()) sc.speed_gain = o.speed_gain;
       if (!seed.empty()) sc.seed = o.seed;
       if (!model.empty()) sc.model = o.model;
+      bf::cellsim::check_actions_runnable(sc, "--model");
     }
+    if (realtime && !sc.actions.empty())
+      throw bf::cellsim::ScenarioError(sc.actions.front().origin +
+                                       ": param_write/command: lockstep only for now (--realtime sends the program's commands alone)");
     profile = bf::cellsim::BladeProfile::load(sc.profile_path);
   } catch (const bf::cellsim::ScenarioError& e) {
     std::fprintf(stderr, "beltforce sim cell: %s\n", e.what());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 
 #include "firmware/app/cell_loop.hpp"
@@ -22,6 +23,8 @@
 #include "host-tools/lib/emulators/robot_emulator.hpp"
 #include "host-tools/lib/cell_sim/cell_world.hpp"
 #include "host-tools/lib/cell_sim/pass_program.hpp"
+#include "host-tools/lib/params/param_text.hpp"
+#include "host-tools/lib/params/sdo_client.hpp"
 
 namespace bf::cellsim {
 
@@ -45,6 +48,7 @@ struct CycleOut {
   double f_true = 0;   // contact force incl. the process fluctuation, N
   double step_us = 0;  // host time of the firmware's work this cycle
   bool late = false;   // the robot counted this cycle's reply late
+  std::optional<ActionOutcome> refused;  // the node refused this cycle's program command
 };
 
 class Dut {
@@ -52,7 +56,22 @@ class Dut {
   virtual ~Dut() = default;
   virtual CycleOut cycle(const app::Command& cmd, double s_mm, double b_deg) = 0;
   virtual const app::CellConfig& config() const = 0;
+  // A scenario's timed write or command, sent before the next cycle (firmware model only: the
+  // scenario parser refuses actions for the direct model).
+  virtual ActionOutcome send(const ScenarioAction& a) = 0;
 };
+
+// The command word of the program's command ("enable", "disable", ...), as `beltforce param cmd` takes it.
+const char* command_word(const app::Command& cmd) {
+  switch (cmd.kind) {
+    case app::CommandKind::Enable: return cmd.value == fx::q16::zero() ? "disable" : "enable";
+    case app::CommandKind::Approach: return "approach";
+    case app::CommandKind::Retract: return "retract";
+    case app::CommandKind::Reset: return "reset";
+    case app::CommandKind::Tare: return "tare";
+    default: return nullptr;  // (no command object: the reference is the parameter 0x2200)
+  }
+}
 
 // The cell loop and the compensation called directly, with a robot model of its own: one cycle
 // of transport delay, a first-order position loop T_s. No CAN, no RSI text.
@@ -68,6 +87,9 @@ class DirectDut final : public Dut {
   }
   ProcessModel& process() { return physics_.process(); }
   const app::CellConfig& config() const override { return cfg_; }
+  ActionOutcome send(const ScenarioAction&) override {
+    throw ScenarioError("param_write/command need model = firmware (the direct model has no CANopen node)");
+  }
 
   CycleOut cycle(const app::Command& cmd, double s, double b_deg) override {
     CycleOut c;
@@ -124,7 +146,7 @@ class DirectDut final : public Dut {
 class FirmwareDut final : public Dut {
  public:
   FirmwareDut(const Scenario& sc, const BladeProfile& profile, const app::CellConfig& cfg)
-      : sc_(sc), world_(sc, profile) {
+      : sc_(sc), world_(sc, profile), sdo_(plc_link_, params::default_param_set().canopen.node_id) {
     cell_can_ = bus_.attach();
     sensor_can_ = bus_.attach();
     plc_can_ = bus_.attach();
@@ -134,7 +156,6 @@ class FirmwareDut final : public Dut {
     params::ParamSet set = params::default_param_set();
     set.cell = world_.firmware_config(cfg, ecfg);
     set.cell.rsi.robot = kRobot;
-    node_ = set.canopen.node_id;
     std::array<std::uint8_t, params::kMaxRecord> rec{};
     const std::size_t n = params::encode_record(set, 1, std::span<std::uint8_t>(rec));
     (void)store_.save(std::span<const std::uint8_t>(rec.data(), n));
@@ -143,15 +164,27 @@ class FirmwareDut final : public Dut {
     (void)cell_->boot();
     // Start-up: the driver's sequence (calibration, matrix, counts) runs before the program.
     for (int i = 0; i < 75; ++i) step_cycle();
+    // The PLC starts the node (NMT operational: telemetry flows), as on a cell and in the real-time
+    // mode; parameter writes then need the unlock (param_node.hpp), commands do not.
+    sdo_.nmt(0x01);
+    cell_->poll_can();
+    drain_plc();
   }
   const app::CellConfig& config() const override { return cell_->config(); }
   ProcessModel& process() { return world_.process(); }
-  std::uint32_t refused_commands() const { return refused_; }
 
   CycleOut cycle(const app::Command& cmd, double s, double b_deg) override {
     CycleOut c;
     // The PLC's command reaches the node just before this cycle's robot packet.
-    if (cmd.kind != app::CommandKind::None) send_command(cmd);
+    if (const char* word = command_word(cmd)) {
+      const params::host::CommandWrite w = params::host::command_write(word);
+      ActionOutcome o = download(w.entry->index, w.entry->sub, params::host::wire_bytes(*w.entry, w.value));
+      if (!o.accepted) {
+        o.origin = "program";
+        o.what = std::string("command ") + word;
+        c.refused = o;
+      }
+    }
     c.f_true = world_.begin_cycle(s, b_deg);
     const auto late0 = world_.robot().counters().late;
     const auto t0 = std::chrono::steady_clock::now();
@@ -162,6 +195,23 @@ class FirmwareDut final : public Dut {
     return c;
   }
 
+  // A parameter write: the unlock (0x2000 "unlk": the node is operational), then the value, both
+  // SDO downloads from the PLC's port. A command: its command object alone.
+  ActionOutcome send(const ScenarioAction& a) override {
+    ActionOutcome o;
+    if (a.kind == ScenarioAction::Kind::Write) {
+      const params::host::Entry& unlock = params::host::resolve("access.unlock");
+      o = download(unlock.index, unlock.sub, params::host::wire_bytes(unlock, params::kUnlockSignature));
+      if (!o.accepted) {
+        o.what = "unlock before param_write " + a.text;
+        return o;
+      }
+    }
+    o = download(a.index, a.sub, a.bytes);
+    o.what = (a.kind == ScenarioAction::Kind::Write ? "param_write " : "command ") + a.text;
+    return o;
+  }
+
  private:
   using TheCell = runtime::CellRuntime<hal::VirtualCanPort, hal::VirtualDatagramPort, hal::VirtualClock,
                                        hal::VirtualParamStore, hal::VirtualWatchdog>;
@@ -169,34 +219,49 @@ class FirmwareDut final : public Dut {
   static constexpr hal::Endpoint kCell{0x0A000001, 49152};
   static constexpr int kSub = 16;
 
-  // An expedited SDO download of the command object (0x2010 enable ... 0x2014 tare, 1 byte).
-  void send_command(const app::Command& cmd) {
-    std::uint16_t index = 0;
-    switch (cmd.kind) {
-      case app::CommandKind::Enable: index = 0x2010; break;
-      case app::CommandKind::Approach: index = 0x2011; break;
-      case app::CommandKind::Retract: index = 0x2012; break;
-      case app::CommandKind::Reset: index = 0x2013; break;
-      case app::CommandKind::Tare: index = 0x2014; break;
-      default: return;  // (no command object: the reference is the parameter 0x2200)
+  // The PLC's side of the bus for the host tool's SDO client: what it sends goes onto the virtual
+  // bus and the runtime's main-loop CAN pass takes it at once (virtual time stands still: the
+  // transfer happens between two robot packets); waiting for the answer runs that pass again.
+  class PlcLink final : public params::host::CanLink {
+   public:
+    explicit PlcLink(FirmwareDut& d) : d_(d) {}
+    void send(const hal::CanFrame& f) override {
+      (void)d_.plc_can_->send(f);
+      d_.cell_->poll_can();
     }
-    hal::CanFrame f;
-    f.id = 0x600u + node_;
-    f.dlc = 8;
-    f.data[0] = 0x2F;  // expedited download, 1 byte
-    f.data[1] = static_cast<std::uint8_t>(index);
-    f.data[2] = static_cast<std::uint8_t>(index >> 8);
-    f.data[3] = 0;
-    f.data[4] = cmd.value == fx::q16::zero() && cmd.kind == app::CommandKind::Enable ? 0 : 1;
-    (void)plc_can_->send(f);
-    cell_->poll_can();  // the main loop's CAN pass takes it before the packet comes
+    bool receive(hal::CanFrame& f, int) override {
+      for (int pass = 0; pass < 4; ++pass) {
+        if (d_.plc_can_->receive(f) == hal::IoResult::Ok) return true;
+        d_.cell_->poll_can();
+      }
+      return false;  // no answer: the client aborts with 0x05040000 (SDO timeout)
+    }
+    std::uint64_t now_ms() const override { return d_.clock_.now_ns() / 1'000'000u; }
+
+   private:
+    FirmwareDut& d_;
+  };
+
+  ActionOutcome download(std::uint16_t index, std::uint8_t sub, const std::vector<std::uint8_t>& bytes) {
+    ActionOutcome o;
+    o.address = params::host::address(index, sub);
+    try {
+      sdo_.download(index, sub, bytes);
+      o.accepted = true;
+    } catch (const params::host::SdoError& e) {
+      o.abort_code = static_cast<std::uint32_t>(e.code());
+      o.abort_text = params::host::describe(e.code());
+    }
     drain_plc();
+    return o;
   }
 
+  // Telemetry, heartbeats and EMCY the PLC port receives: not needed by the lockstep run (it
+  // reads the runtime's outputs directly).
   void drain_plc() {
     hal::CanFrame r;
-    while (plc_can_->receive(r) == hal::IoResult::Ok)
-      if (r.id == 0x580u + node_ && r.data[0] == 0x80) ++refused_;
+    while (plc_can_->receive(r) == hal::IoResult::Ok) {
+    }
   }
 
   // One RSI cycle: the robot's packet, the main loop, the reply, the robot's cycle end.
@@ -234,10 +299,10 @@ class FirmwareDut final : public Dut {
   hal::VirtualCanPort* plc_can_ = nullptr;
   hal::VirtualDatagramPort* cell_udp_ = nullptr;
   hal::VirtualDatagramPort* robot_udp_ = nullptr;
-  std::uint8_t node_ = 0x10;
-  std::uint32_t refused_ = 0;
   std::unique_ptr<emulators::AtiSensorEmulator> sensor_;
   std::unique_ptr<TheCell> cell_;
+  PlcLink plc_link_{*this};
+  params::host::SdoClient sdo_;
 };
 
 }  // namespace
@@ -312,10 +377,25 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
     process = &d->process();
     dut = std::move(d);
   }
+  check_actions_runnable(sc, "the scenario");
   PassProgram program(sc, profile, res);
+  std::size_t next_action = 0;
   while (!program.done()) {
     const app::Command cmd = program.command();
+    // The scenario's writes and commands due by now (a 1 us tolerance: t sums 4 ms steps) go out
+    // just before this cycle's robot packet; the program's own command of the cycle follows them.
+    while (next_action < sc.actions.size() && sc.actions[next_action].t_s <= program.t() + 1e-6) {
+      const ScenarioAction& a = sc.actions[next_action++];
+      ActionOutcome o = dut->send(a);
+      o.t_s = program.t();
+      o.origin = a.origin;
+      res.actions.push_back(std::move(o));
+    }
     const CycleOut c = dut->cycle(cmd, program.s_mm(), program.b_deg());
+    if (c.refused) {
+      res.actions.push_back(*c.refused);
+      res.actions.back().t_s = program.t();
+    }
     CycleObservation o = observe(c.out);
     o.f_true = c.f_true;
     o.late = c.late;

@@ -6,6 +6,7 @@
 // zero drift + noise, in the sensor frame, then quantised as the ATI driver delivers it).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,21 @@ struct RunMetrics {
   bool completed = false;             // the pass ran to its end and the cell retracted
   double sim_s = 0, wall_s = 0, cpu_s = 0;  // cpu: this process's CPU time (robust to a loaded machine)
   double max_step_us = 0;             // slowest firmware step (host)
+  // The feed's last second in FORCE (the settled end of the pass): mean measured force and the
+  // firmware's reference at its end; window_s < 1 when the feed in FORCE was shorter.
+  double last_second_mean_n = 0, last_second_ref_n = 0, last_second_window_s = 0;
+};
+
+// What the node answered to one SDO download the PLC sent (a scenario action, or the program's
+// own enable / approach / retract).
+struct ActionOutcome {
+  double t_s = 0;              // cell time it was sent
+  std::string origin;          // FILE:LINE of the scenario line, or "program"
+  std::string what;            // "param_write cell.f_ref_n 20", "command retract"
+  std::string address;         // "0x2200:00"
+  bool accepted = false;
+  std::uint32_t abort_code = 0;  // CiA 301 abort code when refused
+  std::string abort_text;        // its meaning (params::host::describe)
 };
 
 struct RunResult {
@@ -58,6 +74,7 @@ struct RunResult {
   std::vector<CycleRecord> trace;
   std::vector<std::pair<double, double>> removal;  // (s_mm, depth_mm)
   RunMetrics metrics;
+  std::vector<ActionOutcome> actions;  // every scenario action, and any refused program command
 };
 
 // Runs one controller; `config` replaces cell_config_for(sc, c) when given (tuning studies).

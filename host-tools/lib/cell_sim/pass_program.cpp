@@ -88,7 +88,11 @@ void PassProgram::record(const CycleObservation& c, ProcessModel& process) {
       first_feed_ = false;
     }
     process.add_removal_sample(s_, c.f_true, dt_);
-    const double e = f_meas - sc_.f_ref_n;
+    // The error against the reference the cell is holding now: the scenario's F_ref unless a
+    // scenario write changed it (then the firmware's ramped reference); out of FORCE, the scenario's.
+    const bool force = c.state == app::CellState::Force;
+    const double e = f_meas - (force ? c.f_ref_now : sc_.f_ref_n);
+    if (force) feed_force_.push_back({t_, f_meas, c.f_ref_now});
     sum_sq_ += e * e;
     ++n_feed_;
     m.max_abs_error = std::max(m.max_abs_error, std::fabs(e));
@@ -108,6 +112,19 @@ void PassProgram::finish(ProcessModel& process) {
   m.sim_s = t_;
   m.overshoot_pct = std::max(0.0, (peak_before_feed_ - sc_.f_ref_n) / sc_.f_ref_n * 100.0);
   if (n_feed_ > 0) m.rms_error = std::sqrt(sum_sq_ / n_feed_);
+  if (!feed_force_.empty()) {  // the feed's last second in FORCE: where the pass has settled
+    const double t_end = feed_force_.back().t;
+    double sum = 0;
+    int n = 0;
+    double t_first = t_end;
+    for (auto it = feed_force_.rbegin(); it != feed_force_.rend() && it->t > t_end - 1.0 + 1e-9; ++it, ++n) {
+      sum += it->f_meas;
+      t_first = it->t;
+    }
+    m.last_second_mean_n = sum / n;
+    m.last_second_ref_n = feed_force_.back().f_ref;
+    m.last_second_window_s = t_end - t_first + dt_;
+  }
   // Removal along the pass, leaving out one contact length at each end (entry/exit of the patch).
   res_.removal = process.removal_profile(sc_.contact_length_mm, profile_.length_mm() - sc_.contact_length_mm, 0.1);
   m.removal_expected_mm = process.expected_removal_mm();

@@ -5,6 +5,8 @@
 // at s_mm()/b_deg(), and hands record() what it observed; finish() computes the run's metrics.
 #pragma once
 
+#include <vector>
+
 #include "firmware/app/cell_loop.hpp"
 #include "host-tools/lib/cell_sim/cell_run.hpp"
 
@@ -51,6 +53,10 @@ class PassProgram {
   Phase phase_ = Phase::Start;
   double s_ = 0, t_ = 0, t_contact_ = -1, peak_before_feed_ = 0, settle_candidate_ = -1, sum_sq_ = 0, t_max_ = 0, dt_ = 0;
   int n_feed_ = 0;
+  struct FeedSample {
+    double t, f_meas, f_ref;
+  };
+  std::vector<FeedSample> feed_force_;  // feed cycles in FORCE (the last second's figures)
   bool first_feed_ = true;
 };
 

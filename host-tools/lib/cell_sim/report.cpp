@@ -63,6 +63,48 @@ const RunResult* find(const std::vector<RunResult>& runs, const std::string& key
   return nullptr;
 }
 
+std::string base_name(const std::string& origin) { return origin.substr(origin.find_last_of('/') + 1); }
+
+// The scenario's timed writes and commands as the node answered them (refusals with their abort
+// code and meaning), and where the force settled at the end of the feed.
+std::string actions_section(const std::vector<RunResult>& runs) {
+  std::ostringstream md;
+  char line[1024];
+  md << "\nScenario writes and commands, sent by the PLC as SDO downloads to the node (each parameter write "
+        "after the unlock 0x2000 \"unlk\"; the node is operational):\n\n";
+  md << "| controller | t s | line | request | object | answer |\n|---|---|---|---|---|---|\n";
+  int refused = 0;
+  for (const auto& r : runs)
+    for (const auto& a : r.actions) {
+      if (!a.accepted) ++refused;
+      std::snprintf(line, sizeof line, "| %s | %.3f | %s | %s | %s | %s |\n", r.controller.label.c_str(), a.t_s,
+                    base_name(a.origin).c_str(), a.what.c_str(), a.address.c_str(),
+                    a.accepted ? "accepted" : ("**refused**: " + a.abort_text).c_str());
+      md << line;
+    }
+  if (refused > 0) {
+    md << "\nRefused (" << refused << "):\n\n";
+    for (const auto& r : runs)
+      for (const auto& a : r.actions)
+        if (!a.accepted) {
+          std::snprintf(line, sizeof line, "- %s, t = %.3f s, %s: %s refused, abort 0x%08X: %s\n", r.controller.label.c_str(), a.t_s,
+                        base_name(a.origin).c_str(), a.what.c_str(), a.abort_code, a.abort_text.c_str());
+          md << line;
+        }
+  } else {
+    md << "\nRefused: none.\n";
+  }
+  md << "\nWhere the force settled: the feed's last second in FORCE.\n\n";
+  md << "| controller | window s | mean measured force N | reference N | mean - reference N |\n|---|---|---|---|---|\n";
+  for (const auto& r : runs) {
+    const auto& m = r.metrics;
+    std::snprintf(line, sizeof line, "| %s | %.3f | %.3f | %.3f | %+.3f |\n", r.controller.label.c_str(), m.last_second_window_s,
+                  m.last_second_mean_n, m.last_second_ref_n, m.last_second_mean_n - m.last_second_ref_n);
+    md << line;
+  }
+  return md.str();
+}
+
 }  // namespace
 
 std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs, const std::string& dir) {
@@ -92,7 +134,10 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
     std::snprintf(band, sizeof band, "set arrow from graph 0, first %.2f to graph 1, first %.2f nohead dt 2 lc rgb 'gray'",
                   sc.f_ref_n - 1.5, sc.f_ref_n - 1.5);
     fig.extra.push_back(band);
-    std::snprintf(band, sizeof band, "set yrange [0:%.1f]", sc.f_ref_n + 5.0);
+    double f_hi = sc.f_ref_n;  // a scenario write may raise the reference
+    for (const auto& r : runs)
+      for (const auto& c : r.trace) f_hi = std::max(f_hi, c.f_ref);
+    std::snprintf(band, sizeof band, "set yrange [0:%.1f]", f_hi + 5.0);
     fig.extra.push_back(band);
     for (const RunResult* r : {trad, dual})
       if (r) fig.series.push_back({dir + "/trace-" + run_key(r->controller) + ".csv", 1, 5, r->controller.label, "lines lw 1.5"});
@@ -150,6 +195,7 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
                   m.fault_count ? (" (" + m.first_fault + ")").c_str() : "", m.completed ? "yes" : "NO");
     md << line;
   }
+  if (!sc.actions.empty()) md << actions_section(runs);
   md << "\nThe paper's experiment (15 N) beside ours:\n\n";
   md << "| | paper: dual fuzzy PID | paper: traditional PID | ours: dual fuzzy PID + speed gain | ours: traditional PID + speed gain |\n|---|---|---|---|---|\n";
   auto band = [](const RunResult* r) {

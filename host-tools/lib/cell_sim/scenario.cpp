@@ -1,11 +1,13 @@
 #include "host-tools/lib/cell_sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <sstream>
 
+#include "host-tools/lib/params/param_text.hpp"
 #include "host-tools/lib/text/key_value.hpp"
 
 namespace bf::cellsim {
@@ -31,6 +33,67 @@ double parse_number(const std::string& v, double lo, double hi) {
     throw std::invalid_argument(m.str());
   }
   return d;
+}
+
+// The time of a timed line: its first word, seconds of cell time, >= 0. `rest` gets the remainder.
+double parse_action_time(const std::string& v, std::string& rest) {
+  const auto sp = v.find_first_of(" \t");
+  const std::string word = v.substr(0, sp);
+  rest = sp == std::string::npos ? "" : text::trim(v.substr(sp));
+  std::size_t used = 0;
+  double t = 0;
+  try {
+    t = std::stod(word, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (used == 0 || used != word.size() || !std::isfinite(t)) throw std::invalid_argument("time '" + word + "' is not a number (s of cell time)");
+  if (t < 0) throw std::invalid_argument("time " + word + " s is negative");
+  return t;
+}
+
+// `T NAME VALUE [UNIT]`: NAME as `beltforce param list` prints it, VALUE in the entry's unit
+// (an optional trailing unit must be the entry's own).
+ScenarioAction parse_write(const std::string& v) {
+  ScenarioAction a;
+  a.kind = ScenarioAction::Kind::Write;
+  std::string rest;
+  a.t_s = parse_action_time(v, rest);
+  a.text = rest;
+  const auto sp = rest.find_first_of(" \t");
+  if (rest.empty() || sp == std::string::npos) throw std::invalid_argument("expected 'TIME NAME VALUE', got '" + v + "'");
+  const params::host::Entry& e = params::host::resolve(rest.substr(0, sp));  // throws: unknown name
+  std::string value = text::trim(rest.substr(sp));
+  if (e.row != nullptr && !e.row->unit.empty() && params::host::entry_type(e) != params::PType::Str) {
+    const std::string unit(e.row->unit);
+    const auto last = value.find_last_of(" \t");
+    if (last != std::string::npos && text::trim(value.substr(last)) == unit) value = text::trim(value.substr(0, last));
+  }
+  try {
+    a.bytes = params::host::parse_wire(e, value);
+  } catch (const std::exception& ex) {
+    throw std::invalid_argument(e.name + ": " + ex.what());
+  }
+  a.name = e.name;
+  a.index = e.index;
+  a.sub = e.sub;
+  return a;
+}
+
+// `T WORD`: enable, disable, approach, retract, reset, tare (the write of its command object).
+ScenarioAction parse_command(const std::string& v) {
+  ScenarioAction a;
+  a.kind = ScenarioAction::Kind::Command;
+  std::string rest;
+  a.t_s = parse_action_time(v, rest);
+  a.text = rest;
+  if (rest.empty()) throw std::invalid_argument(std::string("expected 'TIME WORD' (") + params::host::kCommandWords + ")");
+  const params::host::CommandWrite c = params::host::command_write(rest);
+  a.name = c.entry->name;
+  a.index = c.entry->index;
+  a.sub = c.entry->sub;
+  a.bytes = params::host::wire_bytes(*c.entry, c.value);
+  return a;
 }
 
 }  // namespace
@@ -93,6 +156,18 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
     if (s.controllers.empty()) throw std::invalid_argument("no controller named");
   }};
 
+  std::string where_now;  // FILE:LINE of the line being parsed (the actions keep it)
+  fields["param_write"] = {[&](const std::string& v) {
+    ScenarioAction a = parse_write(v);
+    a.origin = where_now;
+    s.actions.push_back(std::move(a));
+  }};
+  fields["command"] = {[&](const std::string& v) {
+    ScenarioAction a = parse_command(v);
+    a.origin = where_now;
+    s.actions.push_back(std::move(a));
+  }};
+
   std::istringstream in(text);
   std::string line;
   int n = 0;
@@ -101,7 +176,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
     std::string key, value;
     const text::LineKind kind = text::split_key_value(line, key, value);
     if (kind == text::LineKind::Blank) continue;
-    const std::string where = origin + ":" + std::to_string(n) + ": ";
+    where_now = origin + ":" + std::to_string(n);
+    const std::string where = where_now + ": ";
     if (kind == text::LineKind::Malformed) throw ScenarioError(where + "expected 'key = value', got '" + line + "'");
     auto it = fields.find(key);
     if (it == fields.end()) throw ScenarioError(where + "unknown key '" + key + "' (docs/cell-simulation.md lists them)");
@@ -113,7 +189,17 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
     }
   }
   if (s.profile_path.empty()) throw ScenarioError(origin + ": no 'profile' given (the blade profile CSV)");
+  std::stable_sort(s.actions.begin(), s.actions.end(), [](const ScenarioAction& a, const ScenarioAction& b) { return a.t_s < b.t_s; });
+  check_actions_runnable(s, origin);
   return s;
+}
+
+void check_actions_runnable(const Scenario& s, const std::string& origin) {
+  if (s.actions.empty() || s.model == "firmware") return;
+  const ScenarioAction& a = s.actions.front();
+  throw ScenarioError(a.origin + ": key '" + (a.kind == ScenarioAction::Kind::Write ? "param_write" : "command") +
+                      "': needs model = firmware (" + origin + " sets model = " + s.model +
+                      "; writes and commands go to the firmware's CANopen node)");
 }
 
 Scenario load_scenario(const std::string& path) {

@@ -10,6 +10,22 @@
 
 namespace bf::cellsim {
 
+// A timed write or command of the scenario (`param_write = T NAME VALUE`, `command = T WORD`):
+// what the PLC sends the coprocessor's CANopen node at cell time T, as an SDO download. The name
+// and value were converted by the host tool's parameter table (host-tools/lib/params/param_text),
+// so `beltforce param set NAME VALUE` would send the very same bytes.
+struct ScenarioAction {
+  enum class Kind { Write, Command };
+  Kind kind = Kind::Write;
+  double t_s = 0;            // cell time: s since the program's first cycle
+  std::string origin;        // FILE:LINE it came from
+  std::string text;          // as written after the time ("cell.f_ref_n 20", "retract")
+  std::string name;          // the entry's name (cmd.retract for a command)
+  std::uint16_t index = 0;
+  std::uint8_t sub = 0;
+  std::vector<std::uint8_t> bytes;  // the download's data
+};
+
 struct Scenario {
   std::string name = "default";
   std::string profile_path;            // blade profile CSV (resolved relative to the scenario file)
@@ -46,6 +62,8 @@ struct Scenario {
   // firmware: runtime::CellRuntime (its CANopen node taking SDO commands) with the ATI driver on virtual CAN against the NETCANOEM emulator and the RSI
   // link against the KUKA emulator (the default); direct: the cell loop called directly (faster).
   std::string model = "firmware";
+  // param_write / command lines in time order (equal times: file order). Lockstep firmware model only.
+  std::vector<ScenarioAction> actions;
 };
 
 struct ScenarioError : std::runtime_error {
@@ -56,5 +74,9 @@ struct ScenarioError : std::runtime_error {
 Scenario load_scenario(const std::string& path);
 // Parses scenario text (for tests); `origin` names the source in messages.
 Scenario parse_scenario(const std::string& text, const std::string& origin, const std::string& base_dir);
+
+// Refuses timed writes/commands where they cannot run (the direct model has no CANopen node);
+// for command-line overrides of `model` after parsing. `origin` names the source in the message.
+void check_actions_runnable(const Scenario& s, const std::string& origin);
 
 }  // namespace bf::cellsim

@@ -217,6 +217,27 @@ std::int64_t parse_value(const Entry& e, const std::string& text) {
   return num;
 }
 
+std::vector<std::uint8_t> wire_bytes(const Entry& e, std::int64_t v) {
+  std::vector<std::uint8_t> b(wire_size(e));
+  auto u = static_cast<std::uint64_t>(v);
+  for (auto& x : b) {
+    x = static_cast<std::uint8_t>(u & 0xFF);
+    u >>= 8;
+  }
+  return b;
+}
+
+std::vector<std::uint8_t> parse_wire(const Entry& e, const std::string& text) {
+  if (entry_type(e) == PType::Str) return std::vector<std::uint8_t>(text.begin(), text.end());
+  return wire_bytes(e, parse_value(e, text));
+}
+
+CommandWrite command_write(const std::string& word) {
+  if (word == "enable" || word == "disable") return {&resolve("cmd.enable"), word == "enable" ? 1 : 0};
+  if (word == "approach" || word == "retract" || word == "reset" || word == "tare") return {&resolve("cmd." + word), 1};
+  throw std::invalid_argument("unknown command '" + word + "' (" + kCommandWords + ")");
+}
+
 bool has_numeric_default(const Entry& e) {
   if (e.row == nullptr) return true;
   if (e.row->type == PType::Str) return false;

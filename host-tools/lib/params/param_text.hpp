@@ -51,4 +51,19 @@ std::string q16_text(std::int32_t raw);
 std::uint32_t wire_size(const Entry& e);
 PType entry_type(const Entry& e);
 
+// A stored value as the SDO download carries it: wire_size(e) bytes, little-endian.
+std::vector<std::uint8_t> wire_bytes(const Entry& e, std::int64_t v);
+// User text to the bytes of an SDO download: parse_value + wire_bytes, or the text itself for a
+// VISIBLE_STRING. The one conversion `beltforce param set` and scenario writes share.
+std::vector<std::uint8_t> parse_wire(const Entry& e, const std::string& text);
+
+// A cell command word (enable, disable, approach, retract, reset, tare) as the write of its command
+// object (cmd.enable 1/0, cmd.approach 1, ...). Throws std::invalid_argument for another word.
+struct CommandWrite {
+  const Entry* entry = nullptr;
+  std::int64_t value = 0;
+};
+CommandWrite command_write(const std::string& word);
+inline constexpr const char* kCommandWords = "enable|disable|approach|retract|reset|tare";
+
 }  // namespace bf::params::host
