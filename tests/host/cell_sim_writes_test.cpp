@@ -170,12 +170,15 @@ TEST(CellSimWrites, NotLiveWriteWhileCorrectingIsRefusedAndListed) {
                   summary.c_str());
 }
 
-// Out of the row's range (cell.f_ref_n is 0 .. 1000 N): refused with the range aborts, and the
-// reference the trace shows stays 15 N.
+// Out of the row's range (cell.f_ref_n is 0 .. 1000 N): refused with the range aborts; above the
+// working range: the cross-field rule's abort; the reference the trace shows stays 15 N.
 TEST(CellSimWrites, OutOfRangeWriteIsRefusedWithTheRangeAbort) {
-  const Scenario sc = default_with("param_write = 2.0 cell.f_ref_n 2000 N\nparam_write = 2.5 cell.f_ref_n -1\n");
+  const Scenario sc = default_with("param_write = 2.0 cell.f_ref_n 2000 N\nparam_write = 2.5 cell.f_ref_n -1\n"
+                                   "param_write = 3.0 cell.f_ref_n 40\n");
   const RunResult res = run_one(sc);
-  CHECK_EQUAL(2u, res.actions.size());
+  CHECK_EQUAL(3u, res.actions.size());
+  CHECK(!res.actions[2].accepted);  // in the row's range, outside the working range (0 .. 30 N)
+  CHECK_EQUAL(0x06040043u, res.actions[2].abort_code);
   CHECK(!res.actions[0].accepted);
   CHECK_EQUAL(0x06090031u, res.actions[0].abort_code);  // value of parameter written too high
   CHECK(!res.actions[1].accepted);

@@ -89,10 +89,12 @@ void PassProgram::record(const CycleObservation& c, ProcessModel& process) {
     }
     process.add_removal_sample(s_, c.f_true, dt_);
     // The error against the reference the cell is holding now: the scenario's F_ref unless a
-    // scenario write changed it (then the firmware's ramped reference); out of FORCE, the scenario's.
+    // scenario write changed it (then the firmware's ramped reference); out of FORCE, and in real
+    // time (the ramped reference is not in the telemetry: NaN), the scenario's.
     const bool force = c.state == app::CellState::Force;
-    const double e = f_meas - (force ? c.f_ref_now : sc_.f_ref_n);
-    if (force) feed_force_.push_back({t_, f_meas, c.f_ref_now});
+    const double ref = force && std::isfinite(c.f_ref_now) ? c.f_ref_now : sc_.f_ref_n;
+    const double e = f_meas - ref;
+    if (force) feed_force_.push_back({t_, f_meas, ref});
     sum_sq_ += e * e;
     ++n_feed_;
     m.max_abs_error = std::max(m.max_abs_error, std::fabs(e));
