@@ -23,7 +23,9 @@ const char* kUsage =
     "Runs the firmware's cell loop (state machine, supervisor, dual fuzzy PID, speed gain loop,\n"
     "gravity compensation) in lockstep with a robot, sensor and grinding-process model: approach,\n"
     "first contact, a grinding pass along a blade profile, retract. Every controller of the scenario\n"
-    "runs the same scenario with the same seed.\n"
+    "runs the same scenario with the same seed. Scenario lines `param_write = T NAME VALUE` and\n"
+    "`command = T WORD` send timed SDO writes/commands to the node as a PLC would (lockstep, firmware\n"
+    "model); the summary lists the node's answers, refusals with their abort code.\n"
     "  --scenario FILE   scenario file (default: host-tools/scenarios/default.scn of the source tree)\n"
     "  --out DIR         where traces, plots and summary.md go (default: out/cell)\n"
     "  --controllers L   comma list of dual, fc1, traditional, pid_a, pid_b (overrides the scenario)\n"
@@ -127,7 +129,11 @@ int run_sim_cell(const bf::cli::Args& args) {
       if (!speed_gain.empty()) sc.speed_gain = o.speed_gain;
       if (!seed.empty()) sc.seed = o.seed;
       if (!model.empty()) sc.model = o.model;
+      bf::cellsim::check_actions_runnable(sc, "--model");
     }
+    if (realtime && !sc.actions.empty())
+      throw bf::cellsim::ScenarioError(sc.actions.front().origin +
+                                       ": param_write/command: lockstep only for now (--realtime sends the program's commands alone)");
     profile = bf::cellsim::BladeProfile::load(sc.profile_path);
   } catch (const bf::cellsim::ScenarioError& e) {
     std::fprintf(stderr, "beltforce sim cell: %s\n", e.what());
