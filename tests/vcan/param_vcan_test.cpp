@@ -126,7 +126,7 @@ TEST(ParamOverVcan, RawFramesAndTheTool) {
   d.stop();
   // Restart: the saved 18.5 N comes back (the unsaved 19 N does not).
   Daemon d2(ifname, file);
-  LONGS_EQUAL(0, tool(ifname, {"get", "cell.f_ref_n"}, out));
+  LONGS_EQUAL_TEXT(0, tool(ifname, {"get", "cell.f_ref_n"}, out), (out + "daemon:\n" + d2.log).c_str());
   CHECK_TEXT(out.find("cell.f_ref_n = 18.5 N") != std::string::npos, out.c_str());
   d2.stop();
 }
