@@ -87,24 +87,17 @@ int run_sim_cell(const bf::cli::Args& args) {
     else if (a == "--can") rt.can_interface = next();
     else if (a == "--beltforced") rt.beltforced = next();
     else if (a == "--relaxed-limits") rt.relaxed_limits = true;
-    else if (a == "--rt-priority") {
+    else if (a == "--rt-priority" || a == "--emulator-priority") {
+      // beltforced up to 89; the emulators below the kernel's interrupt threads (FIFO 50)
+      const long max = a == "--rt-priority" ? 89 : 49;
       const std::string v = next();
       char* end = nullptr;
       const long p = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || p < 0 || p > 89) {
-        std::fprintf(stderr, "beltforce sim cell: --rt-priority '%s': expected 0..89\n", v.c_str());
+      if (v.empty() || *end != '\0' || p < 0 || p > max) {
+        std::fprintf(stderr, "beltforce sim cell: %s '%s': expected 0..%ld\n", a.c_str(), v.c_str(), max);
         return 2;
       }
-      rt.rt_priority = static_cast<int>(p);
-    } else if (a == "--emulator-priority") {
-      const std::string v = next();
-      char* end = nullptr;
-      const long p = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || p < 0 || p > 49) {
-        std::fprintf(stderr, "beltforce sim cell: --emulator-priority '%s': expected 0..49 (below the interrupt threads)\n", v.c_str());
-        return 2;
-      }
-      rt.emulator_priority = static_cast<int>(p);
+      (a == "--rt-priority" ? rt.rt_priority : rt.emulator_priority) = static_cast<int>(p);
     }
     else {
       std::fprintf(stderr, "beltforce sim cell: unknown argument '%s'\n%s", a.c_str(), kUsage);
