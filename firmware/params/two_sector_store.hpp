@@ -41,11 +41,13 @@ class TwoSectorStore {
  public:
   explicit TwoSectorStore(Flash& flash) : flash_(flash) {}
 
-  // Copies the newest good record into out; its length, 0 when none is stored, -1 when a good
-  // record exists but does not fit in out.
+  // Copies the newest good record into out; its length, 0 when nothing is stored (both sectors
+  // erased), -1 when a good record exists but does not fit in out, or when no good record exists
+  // but something was written (corrupt records, a first save cut short): the node then reports
+  // StoreCorrupt (402) with the defaults, instead of booting on them as if never configured.
   std::int32_t load(std::span<std::uint8_t> out) {
     const int s = newest(nullptr);
-    if (s < 0) return 0;
+    if (s < 0) return blank(0) && blank(1) ? 0 : -1;
     RecordFrame fr;
     (void)probe(static_cast<std::uint8_t>(s), &fr);
     if (fr.total > out.size()) return -1;
@@ -92,6 +94,15 @@ class TwoSectorStore {
     const std::size_t n = flash_.sector_size() < sizeof(staging_) ? flash_.sector_size() : sizeof(staging_);
     if (!flash_.read(s, 0, std::span<std::uint8_t>(staging_, n))) return false;
     return check_frame(std::span<const std::uint8_t>(staging_, n), fr) == RecordStatus::Ok;
+  }
+
+  // True when the part of sector s a record can occupy reads erased (all 0xFF).
+  bool blank(std::uint8_t s) {
+    const std::size_t n = flash_.sector_size() < sizeof(staging_) ? flash_.sector_size() : sizeof(staging_);
+    if (!flash_.read(s, 0, std::span<std::uint8_t>(staging_, n))) return false;
+    for (std::size_t i = 0; i < n; ++i)
+      if (staging_[i] != 0xFF) return false;
+    return true;
   }
 
   // Sector with the newest good record (0 or 1), or -1.

@@ -57,6 +57,7 @@ class SimFlash {
   }
 
   void cut_after(std::int64_t steps, bool torn) { budget_ = steps; torn_ = torn; }
+  void flip_bit(std::uint8_t s, std::uint32_t off) { mem_[s][off] ^= 0x01; }  // a bit error (ageing, radiation)
   void power_on() { budget_ = -1; }
   std::int64_t steps() const { return steps_; }
   void reset_steps() { steps_ = 0; }
@@ -76,7 +77,12 @@ class SimFlash {
     }
   }
 
-  std::array<std::array<std::uint8_t, kSector>, 2> mem_{};  // factory state: garbage-free zeros (no valid record)
+  // factory state: erased, as a new chip's (TwoSectorStore tells erased = empty from written = corrupt)
+  std::array<std::array<std::uint8_t, kSector>, 2> mem_ = [] {
+    std::array<std::array<std::uint8_t, kSector>, 2> m{};
+    for (auto& sec : m) sec.fill(0xFF);
+    return m;
+  }();
   std::int64_t budget_ = -1, steps_ = 0;
   bool torn_ = false;
   std::uint32_t seed_ = 7;
@@ -134,6 +140,19 @@ TEST_GROUP(TwoSectorStore) {
 TEST(TwoSectorStore, EmptyFlashLoadsNothing) {
   TwoSectorStore<SimFlash> st(g_flash);
   LONGS_EQUAL(0, st.load(g_load));
+}
+
+// Written but no good record (both corrupt, or the first save ever cut short): unreadable (-1),
+// which the node reports as StoreCorrupt (402), not an empty store booting silently on defaults.
+TEST(TwoSectorStore, CorruptSectorsAreUnreadableNotEmpty) {
+  TwoSectorStore<SimFlash> st(g_flash);
+  LONGS_EQUAL(0, st.load(g_load));
+  LONGS_EQUAL(static_cast<int>(hal::IoResult::Ok), static_cast<int>(save(st, g_a)));
+  LONGS_EQUAL(static_cast<int>(hal::IoResult::Ok), static_cast<int>(save(st, g_b)));  // one record, the other sector erased
+  CHECK(st.load(g_load) > 0);
+  g_flash.flip_bit(0, 40);  // the record fails its CRC, the erased sector is no longer blank
+  g_flash.flip_bit(1, 40);
+  LONGS_EQUAL(-1, st.load(g_load));
 }
 
 TEST(TwoSectorStore, AlternatesAndKeepsNewest) {
