@@ -86,7 +86,16 @@ TEST_GROUP(BeltforcedFRef) {
   void setup() override { ifname = bf::vcan_test::interface_or_fail(); }
 };
 
-TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
+namespace {
+struct FRefRun {
+  bool judged = false;  // the robot ran past the write long enough to judge its effect
+  std::string why;      // when not: what stopped it
+};
+
+// One run: beltforced with the robot, the spring sensor and a PLC; false in `judged` when the
+// robot stopped before the write could be judged (an emulator too slow for the approach).
+FRefRun run_fref(const std::string& ifname) {
+  FRefRun out;
   emu::RobotEmulatorConfig rc;
   rc.timeout = 100000;  // count late cycles, never stop on them (the VM stalls)
   SpringSensor sensor(ifname, rc.start_pose);
@@ -206,8 +215,30 @@ TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
   if (d.wait_for("cell: latched", 3000, line, log)) latched = line;
   LONGS_EQUAL(0, d.wait());
   std::printf("  daemon: %s\n", latched.c_str());
+  std::remove(path.c_str());
+  if (now_s() < kEnd) {  // the robot stopped before the end: no verdict on the write
+    out.why = std::string("the robot stopped at ") + std::to_string(now_s()) + " s of " + std::to_string(kEnd) + " s (" +
+              emu::to_string(robot.summary().stop) + "); " + latched;
+    return out;
+  }
+  out.judged = true;
   UNSIGNED_LONGS_EQUAL(0, write_abort);
   DOUBLES_EQUAL_TEXT(15.0, before, 1.0, latched.c_str());
   DOUBLES_EQUAL_TEXT(20.0, after, 1.0, latched.c_str());
-  std::remove(path.c_str());
+  return out;
+}
+}  // namespace
+
+// A write of 0x2200 (cell.f_ref_n) from 15 to 20 N mid-FORCE moves beltforced's force (TPDO1).
+// A run whose robot stopped before the write could be judged (on a loaded emulator the approach
+// can fail first) is repeated, up to 3 times; 3 such runs fail with what stopped the robot.
+TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
+  std::string why;
+  for (int n = 1; n <= 3; ++n) {
+    const FRefRun r = run_fref(ifname);
+    if (r.judged) return;
+    std::printf("\n  F_ref run %d not judged: %s\n", n, r.why.c_str());
+    why += r.why + "\n";
+  }
+  FAIL(("3 runs ended before the F_ref write could be judged:\n" + why).c_str());
 }
