@@ -164,7 +164,8 @@ TEST(SimCellRealtime, ShortPassAgainstBeltforcedHoldsTheForce) {
 // The harness's own bound (issue: a hung child must fail the test within its timeout, naming the
 // wait): beltforced told to spin at its SCHED_FIFO priority after start-up (--test-hang spin, the
 // worst case on a one-CPU PREEMPT_RT guest: nothing below it runs) is killed by the Child's guard
-// at its 3 s deadline, and the report names what the test waited for and shows its output.
+// at its 10 s deadline (start-up included: a loaded TCG guest takes seconds to start beltforced),
+// and the report names what the test waited for and shows its output.
 TEST(SimCellRealtime, AHungChildFailsWithinItsOwnTimeout) {
   const std::string params = "/tmp/bf_hang_params_" + std::to_string(getpid()) + ".bin";
   const auto t0 = std::chrono::steady_clock::now();
@@ -173,9 +174,9 @@ TEST(SimCellRealtime, AHungChildFailsWithinItsOwnTimeout) {
     bf::vcan_test::Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
                             "127.0.0.1:0", "--watchdog", "none", "--watchdog-timeout-ms", "60000", "--param-file", params,
                             "--test-hang", "spin"},
-                           3000);
+                           10000);
     std::string line, log;
-    CHECK_TEXT(d.wait_for("test-hang: spinning", 2500, line, log), log.c_str());
+    CHECK_TEXT(d.wait_for("test-hang: spinning", 9000, line, log), ("no 'test-hang: spinning' within 9 s:\n" + log).c_str());
     d.waiting_for("beltforced to exit (it spins: --test-hang spin)");
     while (d.read_line(line, 10000)) {
     }
@@ -184,9 +185,9 @@ TEST(SimCellRealtime, AHungChildFailsWithinItsOwnTimeout) {
     report = d.timeout_report();
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("\n  hung beltforced killed after %.1f s (deadline 3 s); the report:\n%s", s, report.c_str());
-  CHECK_TEXT(s < 3.0 + 3.0, report.c_str());  // the deadline, the 0.5 s statistics grace, slack for the emulator
-  CHECK(report.find("did not finish within 3 s while the test waited for beltforced to exit") != std::string::npos);
+  std::printf("\n  hung beltforced killed after %.1f s (deadline 10 s); the report:\n%s", s, report.c_str());
+  CHECK_TEXT(s >= 10.0 && s < 10.0 + 3.0, report.c_str());  // the deadline, the 0.5 s statistics grace, slack for the emulator
+  CHECK(report.find("did not finish within 10 s while the test waited for beltforced to exit") != std::string::npos);
   CHECK(report.find("test-hang: spinning") != std::string::npos);  // the child's last output is in it
   bf::vcan_test::run("rm -f '" + params + "'");
 }
