@@ -15,8 +15,11 @@ echo
 echo "== the grinding cell (docs/cell-simulation.md)"
 ./build/release/bin/beltforce sim cell --scenario host-tools/scenarios/default.scn --out "$OUT/cell"
 echo
+echo "== a PLC writes F_ref 15 -> 20 N over CAN at 2.0 s (SDO to the runtime's CANopen node; docs/cell-simulation.md)"
+./build/release/bin/beltforce sim cell --scenario host-tools/scenarios/fref-change.scn --out "$OUT/cell-fref"
+echo
 echo "== the same pass over 20 seeds: one run is one draw of the disturbances (docs/cell-simulation.md)"
 ./build/release/bin/beltforce sim sweep --scenario host-tools/scenarios/default.scn --seeds 20 \
   --controllers dual,traditional --out "$OUT/cell"
 echo
-echo "Results: $OUT/cell/summary.md, $OUT/cell/sweep.md, plots $OUT/cell/*.png and $OUT/step.png"
+echo "Results: $OUT/cell/summary.md, $OUT/cell/sweep.md, $OUT/cell-fref/summary.md, plots $OUT/cell/*.png, $OUT/cell-fref/*.png and $OUT/step.png"
