@@ -218,7 +218,7 @@ FRefRun run_fref(const std::string& ifname) {
   std::remove(path.c_str());
   if (now_s() < kEnd) {  // the robot stopped before the end: no verdict on the write
     out.why = std::string("the robot stopped at ") + std::to_string(now_s()) + " s of " + std::to_string(kEnd) + " s (" +
-              emu::to_string(robot.summary().stop) + "); " + latched;
+              emu::to_string(robot.summary().stop) + "); " + latched + "\n  daemon log:\n" + log;
     return out;
   }
   out.judged = true;
