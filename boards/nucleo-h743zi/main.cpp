@@ -1,5 +1,7 @@
 // NUCLEO-H743ZI2 production image: the cell runtime (firmware/runtime/cell_runtime.hpp, the same
-// composition beltforced and the lockstep simulation run) on the board's peripherals. FDCAN1
+// composition beltforced and the lockstep simulation run) on the board's peripherals, built and
+// polled by runtime::McuCell (firmware/runtime/mcu_cell.hpp), which the emulated board
+// (boards/qemu-mps2-an500/cell_node_main.cpp) runs too with its own HAL instances. FDCAN1
 // (1 Mbit/s, PD0/PD1 to a CAN transceiver) carries the ATI NETCANOEM and the CANopen node (node ID
 // 0x10 by default, the dictionary of docs/beltforce.eds); the Ethernet MAC (RMII, LAN8742A)
 // carries RSI to the robot's KLI port through firmware/net's ARP/IPv4/UDP stack; SysTick is the
@@ -17,7 +19,7 @@
 #include <cstdint>
 
 #include "boards/nucleo-h743zi/board.hpp"
-#include "firmware/runtime/cell_runtime.hpp"
+#include "firmware/runtime/mcu_cell.hpp"
 #include "firmware/net/udp_stack.hpp"
 #include "firmware/params/two_sector_store.hpp"
 #include "hal/stm32h7/eth_mac.hpp"
@@ -66,12 +68,6 @@ params::TwoSectorStore<ParamFlash> g_store(g_flash);
 
 void kick_watchdog(void*) { g_wdg.kick(); }
 
-// This board's installation default: a stored set without a robot address serves the robot at
-// 192.168.1.1 (docs/wiring.md); a stored address wins.
-void board_defaults(void*, params::ParamSet& p) {
-  if (p.cell.rsi.robot.ipv4 == 0) p.cell.rsi.robot.ipv4 = kRobotIp;
-}
-
 net::NetConfig net_config() {
   net::NetConfig c;
   c.mac = board_mac();
@@ -96,12 +92,10 @@ int main() {
   static net::UdpPort<EthMac> udp(g_eth, ncfg);
   (void)udp.resolve(kRobotIp);  // announce us to the robot and learn its MAC before its first packet
 
-  runtime::RuntimeOptions opt;
-  opt.overrides = runtime::Overrides{&board_defaults, nullptr};
-  static runtime::CellRuntime<Fdcan, net::UdpPort<EthMac>, SysTickClock, params::TwoSectorStore<ParamFlash>, Iwdg> cell(
-      g_can, udp, g_clock, g_store, g_wdg, opt);
-  (void)cell.boot();  // record from flash (402 + defaults when corrupt), 502 after an IWDG reset
-  if (!can_ok) cell.raise_fault(Fault::CanBusOff);  // the controller never joined the bus
+  // A stored set without a robot address serves the robot at 192.168.1.1 (docs/wiring.md).
+  static runtime::McuCell<Fdcan, net::UdpPort<EthMac>, SysTickClock, params::TwoSectorStore<ParamFlash>, Iwdg> cell(
+      g_can, udp, g_clock, g_store, g_wdg, kRobotIp);
+  (void)cell.boot(can_ok);  // record from flash (402 + defaults when corrupt), 502 after an IWDG reset
 
   std::uint64_t next_link_check = 0;
   for (;;) {
