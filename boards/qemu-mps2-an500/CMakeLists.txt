@@ -161,3 +161,17 @@ bf_firmware_flags(param_node)
 bf_mcu_image(param_node MEMORY mem_mps2_an500.ld)
 add_test(NAME can_tunnel_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-can-param.sh $<TARGET_FILE:param_node> ${BF_BELTFORCE})
 set_tests_properties(can_tunnel_param PROPERTIES LABELS "emulated-mcu" TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# The emulated MCU product: the NUCLEO image's composition (runtime::McuCell) on the tunnel, the
+# LAN9118's UDP, the flash file, SysTick and a stand-in watchdog, against the host's cell: robot
+# emulator, ATI emulator with a contact model, PLC (run-cell-node.sh, docs/emulated-mcu.md).
+add_executable(cell_node ${CMAKE_CURRENT_SOURCE_DIR}/cell_node_main.cpp)
+target_link_libraries(cell_node PRIVATE bf_board_net_qemu bf_firmware bf_board_qemu)
+target_link_options(cell_node PRIVATE ${BF_NANO})
+bf_firmware_flags(cell_node)
+bf_mcu_image(cell_node MEMORY mem_mps2_an500.ld)
+foreach(mode force save silent)
+  add_test(NAME cell_node_${mode}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-cell-node.sh $<TARGET_FILE:cell_node> ${BF_BELTFORCE} ${mode})
+  set_tests_properties(cell_node_${mode} PROPERTIES LABELS "emulated-mcu" TIMEOUT 180 SKIP_RETURN_CODE 77)
+endforeach()

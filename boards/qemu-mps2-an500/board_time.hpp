@@ -15,4 +15,9 @@ std::uint64_t now_ns();
 // "" when there is none.
 void cmdline_args(char* buf, std::uint32_t size);
 
+// now_ns() as the hal::Clock the runtime takes (the NUCLEO's is hal/stm32h7's SysTickClock).
+struct BoardClock {
+  std::uint64_t now_ns() const { return mps2::now_ns(); }
+};
+
 }  // namespace bf::mps2

@@ -1,0 +1,111 @@
+// The emulated MCU product: the NUCLEO image's composition (runtime::McuCell, firmware/runtime/
+// mcu_cell.hpp: CellRuntime with the ATI driver, CANopen node, RSI link, cell step, CAN fault
+// watch, live configuration) on the emulated board's HAL instances:
+//   CAN       mps2::BoardCan   the CAN tunnel over the LAN9118, UDP 47000 (board_net.hpp)
+//   RSI       mps2::BoardUdp   firmware/net's UDP stack on the LAN9118, UDP 49152
+//   store     mps2::BoardStore the two-sector flash store in a host file (board_store.hpp)
+//   clock     mps2::BoardClock SysTick, 0.25 ms (board_time.hpp)
+//   watchdog  mps2::StandInWatchdog (board_watchdog.hpp): measures kick gaps, never resets
+// The robot is the slirp host, 10.0.2.2 (the NUCLEO's is 192.168.1.1): the installation default
+// when the stored set names no robot. Between two polls the board sleeps in WFI (the next SysTick)
+// and once a second prints a status line on the semihosting console, for the tests' logs:
+//   cell-node: t_ms T state S latched F force_mn N packets P samples K can_frames C wd_max_us W
+// Semihosting command line (-append): FLASH_FILE (host path).
+#include <cstdint>
+
+#include "boards/cortex-m/semihost.hpp"
+#include "boards/qemu-mps2-an500/board_net.hpp"
+#include "boards/qemu-mps2-an500/board_store.hpp"
+#include "boards/qemu-mps2-an500/board_time.hpp"
+#include "boards/qemu-mps2-an500/board_watchdog.hpp"
+#include "firmware/runtime/mcu_cell.hpp"
+
+using namespace bf;
+
+namespace {
+
+constexpr std::uint32_t kWatchdogMs = 50;  // the NUCLEO's IWDG timeout, judged by the stand-in
+
+using Cell = runtime::McuCell<mps2::BoardCan, mps2::BoardUdp, mps2::BoardClock, mps2::BoardStore, mps2::StandInWatchdog>;
+
+char g_args[200];
+
+void put_signed(std::int64_t v) {
+  if (v < 0) {
+    semihost::puts("-");
+    v = -v;
+  }
+  semihost::put_dec(static_cast<std::uint64_t>(v));
+}
+
+void status_line(const Cell::Runtime& rt, const mps2::StandInWatchdog& wd, std::uint64_t now) {
+  const params::CellStatus st = rt.status();
+  const runtime::RuntimeCounters& n = rt.counters();
+  semihost::puts("cell-node: t_ms ");
+  semihost::put_dec(now / 1'000'000u);
+  semihost::puts(" state ");
+  semihost::put_dec(static_cast<unsigned>(st.state));
+  semihost::puts(" latched ");
+  semihost::put_dec(static_cast<unsigned>(st.latched));
+  semihost::puts(" force_mn ");
+  put_signed((static_cast<std::int64_t>(st.force_n.raw()) * 1000) / 65536);
+  semihost::puts(" packets ");
+  semihost::put_dec(n.packets);
+  semihost::puts(" samples ");
+  semihost::put_dec(n.samples);
+  semihost::puts(" can_frames ");
+  semihost::put_dec(n.can_frames);
+  semihost::puts(" wd_max_us ");
+  semihost::put_dec(wd.max_gap_ns() / 1000u);
+  semihost::puts(" wd_over ");
+  semihost::put_dec(wd.would_reset());
+  semihost::puts("\n");
+}
+
+}  // namespace
+
+int main() {
+  static mps2::StandInWatchdog wdg;  // first, as the NUCLEO's IWDG
+  mps2::systick_start();
+  (void)wdg.start(kWatchdogMs);
+  mps2::cmdline_args(g_args, sizeof g_args);
+  if (g_args[0] == '\0') {
+    semihost::puts("cell-node: usage: -append FLASH_FILE\n");
+    return 2;
+  }
+  static mps2::SemihostFile file;
+  if (!file.open(g_args)) {
+    semihost::puts("cell-node: cannot open the flash file\n");
+    return 2;
+  }
+  static mps2::BoardFlash flash(file, mps2::kParamSectorSize);
+  static mps2::BoardStore store(flash);
+  mps2::BoardNet* net = mps2::board_net_init();
+  if (net == nullptr) {
+    semihost::puts("cell-node: no LAN9118 at 0xA0000000 (run with -nic user,model=lan9118)\n");
+    return 2;
+  }
+  static const mps2::BoardClock clock;
+  static Cell cell(net->can, net->udp, clock, store, wdg, mps2::kHostIp);
+  (void)cell.boot(true);  // a tunnel always joins its "bus"
+  const auto& node = cell.runtime().node();
+  semihost::puts("cell-node: CellRuntime, CANopen node ");
+  semihost::put_hex(node.node_id());
+  semihost::puts(" on the CAN tunnel 10.0.2.15:47000, RSI on 10.0.2.15:49152, store load status ");
+  semihost::put_dec(static_cast<unsigned>(node.last_load().status));
+  semihost::puts(" seq ");
+  semihost::put_dec(node.last_load().seq);
+  semihost::puts(" f_ref_mn ");
+  put_signed((static_cast<std::int64_t>(cell.runtime().config().f_ref_n.raw()) * 1000) / 65536);
+  semihost::puts("\n");
+  std::uint64_t next_status = 0;
+  for (;;) {
+    cell.poll();
+    const std::uint64_t now = mps2::now_ns();
+    if (now >= next_status) {
+      status_line(cell.runtime(), wdg, now);
+      next_status = now + 1'000'000'000u;
+    }
+    asm volatile("wfi");
+  }
+}
