@@ -41,6 +41,11 @@ const char* kUsage =
     "                    emulators, which stand for separate hardware; 0: none)\n"
     "  --emulator-priority N  SCHED_FIFO priority of the robot and sensor emulators where permitted\n"
     "                    (default 40: below the kernel's interrupt threads, FIFO 50 on PREEMPT_RT; 0: none)\n"
+    "  --can udp:HOST:PORT  CAN through a `beltforce can-bridge` (the emulated MCU, docs/emulated-mcu.md)\n"
+    "  --no-spawn        the device runs already (the emulated MCU): start nothing, configure it over SDO\n"
+    "                    (each differing Config row written), send RSI to --target-rsi IPV4:PORT\n"
+    "  --target-rsi EP   the running device's RSI address (with --no-spawn)\n"
+    "  --sensor-silent-after S  the ATI emulator stops answering S s after FORCE (fault test)\n"
     "  No CAN here (exit 3)? Run it in the VM of tests/vm (docs/vcan-vm.md):\n"
     "    tests/vm/vcan-run.sh -- build/host/bin/beltforce sim cell --realtime --can vcan0 --relaxed-limits \\\n"
     "        --scenario host-tools/scenarios/realtime-short.scn --out out/cell-rt\n"
@@ -87,6 +92,9 @@ int run_sim_cell(const bf::cli::Args& args) {
     else if (a == "--can") rt.can_interface = next();
     else if (a == "--beltforced") rt.beltforced = next();
     else if (a == "--relaxed-limits") rt.relaxed_limits = true;
+    else if (a == "--no-spawn") rt.no_spawn = true;
+    else if (a == "--target-rsi") rt.target_rsi = next();
+    else if (a == "--sensor-silent-after") rt.sensor_silent_after_s = std::atof(next().c_str());
     else if (a == "--rt-priority") {
       const std::string v = next();
       char* end = nullptr;
@@ -133,8 +141,13 @@ int run_sim_cell(const bf::cli::Args& args) {
     std::fprintf(stderr, "beltforce sim cell: %s\n", e.what());
     return 2;
   }
+  if (rt.no_spawn && (!realtime || rt.target_rsi.empty())) {
+    std::fprintf(stderr, "beltforce sim cell: --no-spawn needs --realtime and --target-rsi IPV4:PORT\n");
+    return 2;
+  }
+  const bool udp_can = rt.can_interface.rfind("udp:", 0) == 0;
   if (realtime) {  // refuse before anything runs: where real time cannot work, say where it can
-    if (if_nametoindex(rt.can_interface.c_str()) == 0) {
+    if (!udp_can && if_nametoindex(rt.can_interface.c_str()) == 0) {
       std::fprintf(stderr,
                    "beltforce sim cell: --realtime: no CAN interface '%s' on this machine (exit 3).\n"
                    "  With vcan in the kernel: ip link add dev %s type vcan && ip link set up %s\n"
@@ -145,7 +158,7 @@ int run_sim_cell(const bf::cli::Args& args) {
                    (std::filesystem::path(rt.beltforced).parent_path() / "beltforce").c_str());
       return 3;
     }
-    if (::access(rt.beltforced.c_str(), X_OK) != 0) {
+    if (!rt.no_spawn && ::access(rt.beltforced.c_str(), X_OK) != 0) {
       std::fprintf(stderr, "beltforce sim cell: --realtime: no beltforced at '%s' (build it: cmake --build <dir> --target beltforced; or --beltforced PATH) (exit 3)\n",
                    rt.beltforced.c_str());
       return 3;

@@ -13,6 +13,7 @@
 #include <ctime>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -24,10 +25,14 @@
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "hal/linux/udp_link.hpp"
+#include "host-tools/lib/can_tunnel/udp_can_port.hpp"
 #include "host-tools/lib/cell_sim/cell_world.hpp"
 #include "host-tools/lib/cell_sim/child_process.hpp"
 #include "host-tools/lib/cell_sim/pass_program.hpp"
 #include "host-tools/lib/cell_sim/report.hpp"
+#include "host-tools/lib/params/sdo_client.hpp"
+#include "host-tools/lib/params/sdo_configure.hpp"
+#include "host-tools/lib/params/udp_can_link.hpp"
 
 namespace bf::cellsim {
 
@@ -161,11 +166,24 @@ class StallWatch {
   std::thread thread_;
 };
 
-}  // namespace
+bool is_udp_spec(const std::string& s) { return s.rfind("udp:", 0) == 0; }
 
-RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& choice,
-                            const RealtimeOptions& o, RealtimeFacts& facts) {
-  if (if_nametoindex(o.can_interface.c_str()) == 0) throw RealtimeError("no CAN interface '" + o.can_interface + "'");
+hal::Endpoint parse_endpoint(const std::string& text) {
+  const auto colon = text.rfind(':');
+  unsigned a = 0, b = 0, c = 0, d = 0, port = 0;
+  char tail = 0;
+  if (colon == std::string::npos ||
+      std::sscanf(text.c_str(), "%u.%u.%u.%u:%u%c", &a, &b, &c, &d, &port, &tail) != 5 || a > 255 || b > 255 || c > 255 ||
+      d > 255 || port == 0 || port > 65535)
+    throw RealtimeError("'" + text + "': expected IPV4:PORT");
+  return hal::Endpoint{a << 24 | b << 16 | c << 8 | d, static_cast<std::uint16_t>(port)};
+}
+
+// Port: hal::SocketCanPort (a CAN interface) or cantunnel_host::UdpCanPort (udp:HOST:PORT, a
+// `beltforce can-bridge` in front of the emulated MCU); both have the same calls.
+template <class Port>
+RunResult run_with(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& choice, const RealtimeOptions& o,
+                   RealtimeFacts& facts) {
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
   RunResult res;
@@ -195,16 +213,17 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     ps.cell.rsi_missing_limit_cycles = 100;
     ps.cell.step_budget_us = 100'000;
     ps.cell.rsi_late_limit = 1000;
+    if (o.no_spawn) ps.cell.ati.response_timeout_ns = 50'000'000;  // beltforced's --sensor-timeout-ms 50, as a row
   }
   if (const Fault f = app::validate(ps.cell); f != Fault::None)
     throw RealtimeError("the cell configuration is invalid (fault " + std::to_string(static_cast<int>(f)) + ")");
   const std::uint8_t node = ps.canopen.node_id;
   const std::string key = run_key(choice);
   const std::string param_path = o.work_dir + "/beltforced-params-" + key + ".bin";
-  write_param_record(ps, param_path);
+  if (!o.no_spawn) write_param_record(ps, param_path);
 
   // --- the bus: the sensor's socket and the PLC's ---
-  hal::SocketCanPort sensor_can, plc;
+  Port sensor_can, plc;
   if (!sensor_can.open(o.can_interface)) throw RealtimeError("CAN " + o.can_interface + ": " + sensor_can.error());
   if (!plc.open(o.can_interface)) throw RealtimeError("CAN " + o.can_interface + ": " + plc.error());
   {
@@ -235,12 +254,18 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     advance_to(now_s());
     return world.sensor_now();
   });
-  std::atomic<bool> stop_sensor{false};
+  std::atomic<bool> stop_sensor{false}, sensor_silent{false};
   std::thread sensor_thread([&] {
     set_fifo(o.emulator_priority);  // separate hardware: never above the interrupt threads (robot_emulator.hpp)
     pollfd pf{sensor_can.fd(), POLLIN, 0};
     while (!stop_sensor.load()) {
       poll(&pf, 1, 10);  // blocks until a request: no timed wake-ups (bus timing is off), 10 ms to see stop
+      if (sensor_silent.load()) {  // the fault test: a sensor that stopped answering (requests read, dropped)
+        hal::CanFrame f;
+        while (sensor_can.receive(f) == hal::IoResult::Ok) {
+        }
+        continue;
+      }
       std::lock_guard<std::mutex> g(mu);
       sensor.pump(sensor_can, clock.now_ns() - t0);
     }
@@ -254,19 +279,50 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     }
   } join_sensor{stop_sensor, sensor_thread};
 
-  // --- beltforced ---
-  const std::uint16_t port = free_udp_port();
-  std::vector<std::string> argv{o.beltforced, "--can", o.can_interface, "--robot", "127.0.0.1", "--rsi-bind",
-                                "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", param_path};
-  if (o.rt_priority > 0) argv.insert(argv.end(), {"--rt-priority", std::to_string(o.rt_priority)});
-  else argv.push_back("--no-realtime");
-  if (o.relaxed_limits) argv.insert(argv.end(), {"--sensor-timeout-ms", "50"});
-  facts.log_path = o.work_dir + "/beltforced-" + key + ".log";
-  ChildProcess daemon(argv, facts.log_path);
-  if (!daemon.wait_for_log("serving RSI", o.startup_timeout_ms))
-    throw RealtimeError("beltforced did not start (log " + facts.log_path + "):\n" + daemon.log());
-  if (daemon.log().find("parameters from") == std::string::npos)
-    throw RealtimeError("beltforced did not load " + param_path + ":\n" + daemon.log());
+  // --- beltforced, or the device that runs already (configured over SDO as a PLC would) ---
+  std::optional<ChildProcess> daemon;
+  hal::Endpoint target{kLoopback, 0};
+  auto device_log = [&] { return daemon ? daemon->log() : std::string("(device not started here: see its own log)"); };
+  if (o.no_spawn) {
+    target = parse_endpoint(o.target_rsi);
+    facts.log_path = "(device at " + o.can_interface + ", RSI " + o.target_rsi + ")";
+    std::unique_ptr<params::host::CanLink> cfg_link;
+    try {
+      cfg_link = params::host::open_can_link(o.can_interface);
+    } catch (const std::exception& e) {
+      throw RealtimeError(std::string("CAN ") + o.can_interface + ": " + e.what());
+    }
+    params::host::SdoConfigureReport cr;
+    // The device's node comes up within the tunnel's greeting time: a few tries.
+    for (int attempt = 0;; ++attempt) {
+      try {
+        cr = params::host::configure_over_sdo(*cfg_link, node, ps, 2000);
+        break;
+      } catch (const params::host::SdoError& e) {
+        if (attempt == 4) throw RealtimeError(std::string("configuring the device over SDO: ") + e.what());
+      }
+    }
+    facts.sdo_config_read = cr.read;
+    facts.sdo_config_written = cr.written;
+    if (!cr.refused.empty()) {
+      std::string all;
+      for (const auto& r : cr.refused) all += "\n  " + r;
+      throw RealtimeError("the device refused parts of the cell configuration:" + all);
+    }
+  } else {
+    target.port = free_udp_port();
+    std::vector<std::string> argv{o.beltforced, "--can", o.can_interface, "--robot", "127.0.0.1", "--rsi-bind",
+                                  "127.0.0.1:" + std::to_string(target.port), "--watchdog", "none", "--param-file", param_path};
+    if (o.rt_priority > 0) argv.insert(argv.end(), {"--rt-priority", std::to_string(o.rt_priority)});
+    else argv.push_back("--no-realtime");
+    if (o.relaxed_limits) argv.insert(argv.end(), {"--sensor-timeout-ms", "50"});
+    facts.log_path = o.work_dir + "/beltforced-" + key + ".log";
+    daemon.emplace(argv, facts.log_path);
+    if (!daemon->wait_for_log("serving RSI", o.startup_timeout_ms))
+      throw RealtimeError("beltforced did not start (log " + facts.log_path + "):\n" + daemon->log());
+    if (daemon->log().find("parameters from") == std::string::npos)
+      throw RealtimeError("beltforced did not load " + param_path + ":\n" + daemon->log());
+  }
   hal::CanFrame nmt;
   nmt.id = 0;
   nmt.dlc = 2;
@@ -279,9 +335,9 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
       std::lock_guard<std::mutex> g(mu);
       if (sensor.stats().sg_answers >= 100) break;
     }
-    if (waited > o.startup_timeout_ms || !daemon.running())
-      throw RealtimeError("beltforced's sensor driver did not reach the sampling state (log " + facts.log_path + "):\n" +
-                          daemon.log());
+    if (waited > o.startup_timeout_ms || (daemon && !daemon->running()))
+      throw RealtimeError("the device's sensor driver did not reach the sampling state (log " + facts.log_path + "):\n" +
+                          device_log());
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
@@ -325,11 +381,11 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
       }
     };
     settle(10 * sc.cycle_ms + 50);  // a few TPDO2 periods
-    if (!tpdo2_seen) throw RealtimeError("no TPDO2 telemetry from beltforced (log " + facts.log_path + "):\n" + daemon.log());
+    if (!tpdo2_seen) throw RealtimeError("no TPDO2 telemetry from the device (log " + facts.log_path + "):\n" + device_log());
     for (int attempt = 0; tel.latched != 0 || tel.state == app::CellState::Fault; ++attempt) {
       if (attempt == 3)
         throw RealtimeError("fault " + std::to_string(tel.latched) + " latched before the pass and not cleared by 3 resets (log " +
-                            facts.log_path + "):\n" + daemon.log());
+                            facts.log_path + "):\n" + device_log());
       facts.prepass_faults.push_back(tel.latched);
       (void)plc.send(sdo_write_u8(node, command_index(app::CommandKind::Reset), 1));
       settle(10 * sc.cycle_ms + 50);
@@ -340,9 +396,11 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   double f_true = 0, correction_before = 0;
   std::uint64_t late_before = 0, stop_at = 0;
   bool in_program = false, stop_sent = false;
+  double force_at_s = -1;
+  app::CellState last_state = tel.state;
   const auto grace_cycles = static_cast<std::uint64_t>(1000 / sc.cycle_ms);  // 1 s for the final <Stop>
   emu::UdpRunOptions uo;
-  uo.sensor = hal::Endpoint{kLoopback, port};
+  uo.sensor = target;
   uo.record_latency = true;
   uo.fifo_priority = o.emulator_priority;
   uo.cycles = static_cast<std::uint64_t>((8.0 + profile.length_mm() / sc.feed_speed_mm_s + sc.dwell_s) * 1000 / sc.cycle_ms) +
@@ -359,7 +417,7 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
       late_before = robot.counters().late;
       correction_before = tel.correction_mm;
     } else if (!stop_sent) {  // program over: safe stop, the next reply carries <Stop>1</Stop>
-      daemon.signal(SIGTERM);
+      if (daemon) daemon->signal(SIGTERM);  // a device not started here just keeps running
       stop_sent = true;
       stop_at = k;
     } else if (k > stop_at + grace_cycles) {
@@ -370,6 +428,23 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     advance_to(now_s());
     drain_plc();
     if (!in_program) return;
+    // Progress a script can follow (the emulated-MCU tests write parameters mid-pass on it), and
+    // the fault test's silent sensor, counted from the first FORCE the PLC saw.
+    if (tel.state == app::CellState::Force && force_at_s < 0) {
+      force_at_s = now_s();
+      std::fprintf(stderr, "sim cell: FORCE at t=%.3f s\n", force_at_s);
+    }
+    if (o.sensor_silent_after_s >= 0 && force_at_s >= 0 && !sensor_silent.load() && now_s() > force_at_s + o.sensor_silent_after_s) {
+      sensor_silent = true;
+      std::fprintf(stderr, "sim cell: sensor silent from t=%.3f s\n", now_s());
+    }
+    if (tel.state != last_state) {
+      // The robot's side of it: how far the tool stands above (+) or presses into (-) the belt's surface.
+      std::fprintf(stderr, "sim cell: state %u at t=%.3f s (latched %u, TPDO1 force %.2f N, correction %.3f mm, robot %.3f mm above the belt)\n",
+                   static_cast<unsigned>(tel.state), now_s(), tel.latched, tel.force_n, tel.correction_mm,
+                   robot.actual()[2] - CellWorld::kSurfaceZ);
+      last_state = tel.state;
+    }
     CycleObservation c;
     c.state = tel.state;
     c.fault = tel.new_fault;
@@ -387,11 +462,15 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
     StallWatch stalls(facts);  // for the robot program only
     return emu::run_udp(robot, uo);
   }();
-  if (!stop_sent) daemon.signal(SIGTERM);  // the robot stopped by itself (Timeout, POSCORR)
-  facts.beltforced_exit = daemon.wait(3000);
-  if (facts.beltforced_exit < 0) {
-    daemon.signal(SIGKILL);
-    daemon.wait(1000);
+  if (daemon) {
+    if (!stop_sent) daemon->signal(SIGTERM);  // the robot stopped by itself (Timeout, POSCORR)
+    facts.beltforced_exit = daemon->wait(3000);
+    if (facts.beltforced_exit < 0) {
+      daemon->signal(SIGKILL);
+      daemon->wait(1000);
+    }
+  } else {
+    facts.beltforced_exit = 0;  // not ours to stop
   }
   {
     std::lock_guard<std::mutex> g(mu);
@@ -419,7 +498,14 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   facts.rtt_p999_us = static_cast<double>(emu::percentile(sum.latency_ns, 0.999)) / 1e3;
   facts.rtt_max_us = static_cast<double>(emu::percentile(sum.latency_ns, 1.0)) / 1e3;
 
-  const std::string log = daemon.log();
+  facts.telemetry_latched = tel.latched;
+  facts.telemetry_state = static_cast<unsigned>(tel.state);
+  if (!daemon) {
+    facts.latched_fault = tel.latched;
+    facts.latched_name = "(TPDO2)";
+    return res;
+  }
+  const std::string log = daemon->log();
   const auto stopped = log.rfind("beltforced: stopped");
   const std::string fin = stopped == std::string::npos ? std::string() : log.substr(stopped);
   facts.loop_cycles = last_uint(fin, "loop: cycles");
@@ -448,6 +534,15 @@ RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, con
   }
   if (fin.empty()) facts.latched_name = "? (beltforced printed no final report)";
   return res;
+}
+
+}  // namespace
+
+RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& choice,
+                            const RealtimeOptions& o, RealtimeFacts& facts) {
+  if (is_udp_spec(o.can_interface)) return run_with<cantunnel_host::UdpCanPort>(sc, profile, choice, o, facts);
+  if (if_nametoindex(o.can_interface.c_str()) == 0) throw RealtimeError("no CAN interface '" + o.can_interface + "'");
+  return run_with<hal::SocketCanPort>(sc, profile, choice, o, facts);
 }
 
 std::string realtime_section(const std::vector<RunResult>& runs, const std::vector<RealtimeFacts>& facts) {
@@ -517,7 +612,11 @@ std::string realtime_keyvalues(const std::vector<RunResult>& runs, const std::ve
       << k << "sdo_aborts=" << f.sdo_aborts << "\n"
       << k << "prepass_resets=" << f.prepass_faults.size() << "\n"
       << k << "max_stall_ms=" << f.max_stall_ms << "\n"
-      << k << "stalls_over_20ms=" << f.stalls_over_20ms << "\n";
+      << k << "stalls_over_20ms=" << f.stalls_over_20ms << "\n"
+      << k << "sdo_config_read=" << f.sdo_config_read << "\n"
+      << k << "sdo_config_written=" << f.sdo_config_written << "\n"
+      << k << "final_state=" << f.telemetry_state << "\n"
+      << k << "final_latched=" << f.telemetry_latched << "\n";
   }
   return s.str();
 }

@@ -41,6 +41,15 @@ struct RealtimeOptions {
   int rt_priority = 30;      // beltforced's SCHED_FIFO priority (--rt-priority; 0: --no-realtime)
   int emulator_priority = emu::kEmulatorFifoPriority;  // robot and sensor threads (0: no SCHED_FIFO)
   int startup_timeout_ms = 10000;
+  // A device that runs already (the emulated MCU behind `beltforce can-bridge`): nothing is
+  // started; can_interface may be udp:HOST:PORT (the bridge), the robot emulator sends to
+  // target_rsi (IPV4:PORT), and the cell configuration goes to the device over SDO (every
+  // differing Config row written, as a commissioning PLC would) instead of a parameter file.
+  bool no_spawn = false;
+  std::string target_rsi;
+  // The fault test: the ATI emulator stops answering this long after the PLC first saw FORCE
+  // (< 0: never).
+  double sensor_silent_after_s = -1;
 };
 
 // What the real-time run adds to the lockstep metrics.
@@ -68,6 +77,9 @@ struct RealtimeFacts {
   double max_stall_ms = 0;
   unsigned stalls_over_20ms = 0;
   bool relaxed_limits = false;
+  // --no-spawn: what configuring the device over SDO took, and the PLC's last telemetry.
+  unsigned sdo_config_read = 0, sdo_config_written = 0;
+  unsigned telemetry_latched = 0, telemetry_state = 0;
 };
 
 struct RealtimeError : std::runtime_error {

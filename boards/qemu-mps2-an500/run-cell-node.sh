@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# The emulated MCU product end to end (ctests cell_node_*, label emulated-mcu): QEMU runs
+# cell_node.elf (the NUCLEO image's composition, runtime::McuCell, on the tunnel/LAN9118/flash-file
+# HAL) against the host's cell: `beltforce sim cell --realtime --no-spawn` plays the KUKA robot
+# emulator (RSI over UDP to the board), the ATI emulator (its wrench from the contact model of the
+# CellWorld) and the PLC (SDO commands, TPDO telemetry), both through `beltforce can-bridge`.
+#   QEMU cell_node.elf  CAN 47000 <-UDP-> can-bridge <-UDP-> sim cell (sensor, PLC), beltforce param
+#                       RSI 49152 <-UDP (hostfwd)----------> sim cell (robot)
+# Modes:
+#   force   the PLC configures the blank board over SDO, enables and approaches: FORCE reached;
+#           2 s after FORCE `beltforce param set cell.f_ref_n 20` (0x2200) mid-pass: TPDO1's force
+#           moves from ~15 N to ~20 N (means over 1 s windows, each within 1.5 N)
+#   save    `beltforce param set cell.f_ref_n 20 then set cell.cycle_us 12000 then save` (0x1010);
+#           QEMU stopped and started on the same flash file: the board loads record 1, and reads
+#           back 20 N and 12000 us
+#   silent  the sensor emulator stops answering 1 s after FORCE: fault 101 latched (TPDO2, EMCY),
+#           the state machine goes RETRACT then FAULT, the robot backs off the belt
+#   run-cell-node.sh CELL_NODE_ELF BELTFORCE_BIN MODE
+# Exit: 0 pass, 1 fail, 77 skipped. One QEMU at a time; every wait bounded; the processes started
+# here are stopped by their PIDs on exit. Figures are emulated (TCG on a shared host).
+set -euo pipefail
+ELF=$1; BELTFORCE=$2; MODE=$3
+HERE=$(cd "$(dirname "$0")" && pwd)
+[ -x "$BELTFORCE" ] || { echo "run-cell-node: no host beltforce at $BELTFORCE (build the host preset): skipped"; exit 77; }
+command -v qemu-system-arm >/dev/null || { echo "run-cell-node: qemu-system-arm missing: skipped"; exit 77; }
+CANP=$((40000 + RANDOM % 10000)); RSIP=$((50000 + RANDOM % 10000))
+DIR=$(mktemp -d)
+QPID=; BPID=; CPID=
+cleanup() {
+  for p in $CPID $BPID $QPID; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  [ -n "${BF_KEEP:-}" ] && { echo "run-cell-node: logs kept in $DIR"; return; }
+  rm -rf "$DIR"
+}
+trap cleanup EXIT
+fail() {
+  echo "run-cell-node: $MODE: FAIL: $*"
+  for f in "$DIR"/*.log "$DIR"/out/realtime.txt; do [ -f "$f" ] && { echo "--- $(basename "$f"):"; tail -60 "$f"; }; done
+  exit 1
+}
+boot() {  # boot LOG: the board on the flash file; waits for its banner
+  qemu-system-arm -M mps2-an500 -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native \
+    -nic user,model=lan9118,hostfwd=udp:127.0.0.1:$CANP-10.0.2.15:47000,hostfwd=udp:127.0.0.1:$RSIP-10.0.2.15:49152 \
+    -kernel "$ELF" -append "$DIR/flash.bin" >"$1" 2>&1 &
+  QPID=$!
+  for _ in $(seq 100); do grep -q "CellRuntime" "$1" && break; sleep 0.1; done
+  grep -q "CellRuntime" "$1" || fail "the board did not start"
+  sleep 0.7  # the bridge greets the board every 0.5 s: then the board answers it
+}
+stop_board() { kill "$QPID" 2>/dev/null || true; wait "$QPID" 2>/dev/null || true; QPID=; }
+param() { timeout 30 "$BELTFORCE" param --can udp:127.0.0.1:$BRIDGE --timeout 2000 "$@"; }
+# cell SCENARIO [sim cell options]: the host's cell in the background, its stderr in cell.log
+cell() {
+  local scn=$1; shift
+  "$BELTFORCE" sim cell --realtime --no-spawn --can udp:127.0.0.1:$BRIDGE --target-rsi 127.0.0.1:$RSIP --relaxed-limits \
+    --scenario "$HERE/$scn" --controllers dual --speed-gain on --quiet --out "$DIR/out" "$@" >"$DIR/cell-out.log" 2>"$DIR/cell.log" &
+  CPID=$!
+}
+wait_cell() {  # bounded: 90 s
+  for _ in $(seq 900); do kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$CPID" 2>/dev/null && fail "the host cell did not finish within 90 s"
+  wait "$CPID" && CRC=0 || CRC=$?
+  CPID=
+}
+kv() { sed -n "s/^dual-sg\.$1=//p" "$DIR/out/realtime.txt"; }
+# mean_f FROM TO: mean TPDO1 force (trace f_meas_n) over trace rows with FROM <= t_s < TO
+mean_f() { awk -F, -v a="$1" -v b="$2" 'NR>1 && $1>=a && $1<b {s+=$5; n++} END {if (n) printf "%.2f", s/n; else print "nan"}' "$DIR/out/trace-dual-sg.csv"; }
+near() { awk -v v="$1" -v w="$2" -v t="$3" 'BEGIN {exit !(v != "nan" && v >= w - t && v <= w + t)}'; }
+
+"$BELTFORCE" can-bridge --listen 127.0.0.1:0 --peer 127.0.0.1:$CANP >"$DIR/bridge.log" 2>&1 &
+BPID=$!
+for _ in $(seq 50); do grep -q "listening on" "$DIR/bridge.log" && break; sleep 0.1; done
+BRIDGE=$(sed -n 's/^can-bridge: listening on 127.0.0.1:\([0-9]*\)$/\1/p' "$DIR/bridge.log")
+[ -n "$BRIDGE" ] || fail "bridge did not start"
+
+case $MODE in
+force)
+  boot "$DIR/board.log"
+  cell cell-node.scn
+  for _ in $(seq 300); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+  grep -q "FORCE at" "$DIR/cell.log" || fail "FORCE not reached within 30 s"
+  sleep 2
+  out=$(param set cell.f_ref_n 20) || fail "F_ref write: $out"
+  echo "F_ref write mid-pass: $out"
+  wait_cell
+  [ "$(kv reached_force)" = 1 ] || fail "the host cell did not see FORCE"
+  [ "$(kv completed)" = 1 ] || fail "the pass did not complete (exit $CRC)"
+  t_f=$(awk -F, 'NR>1 && $3==2 {print $1; exit}' "$DIR/out/trace-dual-sg.csv")
+  t_end=$(awk -F, 'NR>1 && $3==2 {t=$1} END {print t}' "$DIR/out/trace-dual-sg.csv")
+  before=$(mean_f "$(awk -v t="$t_f" 'BEGIN{print t+0.9}')" "$(awk -v t="$t_f" 'BEGIN{print t+1.9}')")
+  after=$(mean_f "$(awk -v t="$t_end" 'BEGIN{print t-1.0}')" "$t_end")
+  echo "measured: FORCE in the trace at t=${t_f} s (trace time); TPDO1 force mean ${before} N over [FORCE+0.9, +1.9) s (F_ref 15 N),"
+  echo "          ${after} N over the last 1 s of FORCE (after the write of 20 N); robot cycles $(kv robot_cycles), late $(kv robot_late),"
+  echo "          RSI RTT p99 $(kv rtt_p99_us) us, TPDO1 frames $(kv tpdo1), SDO rows read/written while configuring $(kv sdo_config_read)/$(kv sdo_config_written)"
+  grep "^sim cell:" "$DIR/cell.log" || true
+  near "$before" 15 1.5 || fail "force before the write: ${before} N, want 15 +- 1.5"
+  near "$after" 20 1.5 || fail "force after the write: ${after} N, want 20 +- 1.5"
+  grep "cell-node:" "$DIR/board.log" | tail -2
+  ;;
+save)
+  boot "$DIR/board1.log"
+  grep "store load status" "$DIR/board1.log"
+  out=$(param get cell.f_ref_n) || fail "get: $out"
+  echo "blank flash: $out"; [ "$out" = "cell.f_ref_n = 15 N" ] || fail "default f_ref: $out"
+  out=$(param set cell.f_ref_n 20 then set cell.cycle_us 12000 then save) || fail "set/save: $out"
+  echo "$out"
+  stop_board
+  boot "$DIR/board2.log"
+  grep "store load status" "$DIR/board2.log"
+  grep -q "store load status 0 seq 1 f_ref_mn 20000" "$DIR/board2.log" || fail "the restarted board did not load record 1 with 20 N"
+  out=$(param get cell.f_ref_n then get cell.cycle_us) || fail "get after restart: $out"
+  echo "after restart: $out"
+  grep -q "^cell.f_ref_n = 20 N$" <<<"$out" || fail "f_ref after restart: $out"
+  grep -q "^cell.cycle_us = 12000 us$" <<<"$out" || fail "cycle after restart: $out"
+  echo "measured: record saved over CAN (0x1010), loaded after the restart (sequence 1): f_ref 20 N, cycle 12000 us"
+  ;;
+silent)
+  boot "$DIR/board.log"
+  cell cell-node-fault.scn --sensor-silent-after 1.0
+  wait_cell
+  grep "^sim cell:" "$DIR/cell.log" || true
+  [ "$(kv reached_force)" = 1 ] || fail "FORCE not reached before the silence"
+  grep -q "sensor silent from" "$DIR/cell.log" || fail "the sensor was never silenced"
+  [ "$(kv final_latched)" = 101 ] || fail "latched fault $(kv final_latched) (TPDO2), want 101"
+  awk -F, 'NR>1 && $18==101 {f=1} END {exit !f}' "$DIR/out/trace-dual-sg.csv" || fail "no EMCY with fault 101 seen by the PLC"
+  grep -q "sim cell: state 3 " "$DIR/cell.log" || fail "no RETRACT after the fault"
+  grep -q "sim cell: state 4 " "$DIR/cell.log" || fail "no FAULT state"
+  [ "$(grep -n 'sim cell: state 3 ' "$DIR/cell.log" | tail -1 | cut -d: -f1)" -lt "$(grep -n 'sim cell: state 4 ' "$DIR/cell.log" | tail -1 | cut -d: -f1)" ] \
+    || fail "FAULT before RETRACT"
+  gap_fault=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
+  echo "measured: fault 101 latched (TPDO2 and EMCY), RETRACT then FAULT; robot ${gap_fault} mm above the belt at FAULT"
+  awk -v g="$gap_fault" 'BEGIN {exit !(g > 0)}' || fail "the robot is not off the belt at FAULT (${gap_fault} mm)"
+  grep "cell-node:" "$DIR/board.log" | tail -2
+  ;;
+*) echo "run-cell-node: unknown mode $MODE"; exit 2 ;;
+esac
+echo "run-cell-node: $MODE: PASS"
