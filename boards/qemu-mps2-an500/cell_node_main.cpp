@@ -55,6 +55,16 @@ void status_line(const Cell::Runtime& rt, const mps2::StandInWatchdog& wd, std::
   semihost::put_dec(n.samples);
   semihost::puts(" can_frames ");
   semihost::put_dec(n.can_frames);
+  semihost::puts(" ati_state ");
+  semihost::put_dec(static_cast<unsigned>(rt.driver().state()));
+  semihost::puts(" n104 ");
+  semihost::put_dec(rt.faults().count(Fault::SensorBadFrame));
+  semihost::puts(" n105 ");
+  semihost::put_dec(rt.faults().count(Fault::SensorFrameOrder));
+  semihost::puts(" n106 ");
+  semihost::put_dec(rt.faults().count(Fault::SensorStartupFailed));
+  semihost::puts(" n109 ");
+  semihost::put_dec(rt.faults().count(Fault::SensorNoAnswer));
   semihost::puts(" wd_max_us ");
   semihost::put_dec(wd.max_gap_ns() / 1000u);
   semihost::puts(" wd_over ");

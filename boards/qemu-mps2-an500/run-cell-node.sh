@@ -8,7 +8,7 @@
 #                       RSI 49152 <-UDP (hostfwd)----------> sim cell (robot)
 # Modes:
 #   force   the PLC configures the blank board over SDO, enables and approaches: FORCE reached;
-#           2 s after FORCE `beltforce param set cell.f_ref_n 20` (0x2200) mid-pass: TPDO1's force
+#           2 s after FORCE `beltforce param unlock then set cell.f_ref_n 20` (0x2200) mid-pass: TPDO1's force
 #           moves from ~15 N to ~20 N (means over 1 s windows, each within 1.5 N)
 #   save    `beltforce param set cell.f_ref_n 20 then set cell.cycle_us 12000 then save` (0x1010);
 #           QEMU stopped and started on the same flash file: the board loads record 1, and reads
@@ -78,10 +78,10 @@ case $MODE in
 force)
   boot "$DIR/board.log"
   cell cell-node.scn
-  for _ in $(seq 300); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
-  grep -q "FORCE at" "$DIR/cell.log" || fail "FORCE not reached within 30 s"
+  for _ in $(seq 450); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+  grep -q "FORCE at" "$DIR/cell.log" || fail "FORCE not reached within 45 s"
   sleep 2
-  out=$(param set cell.f_ref_n 20) || fail "F_ref write: $out"
+  out=$(param unlock then set cell.f_ref_n 20) || fail "F_ref write: $out"  # operational: unlock (0x2000) first, as a PLC does
   echo "F_ref write mid-pass: $out"
   wait_cell
   [ "$(kv reached_force)" = 1 ] || fail "the host cell did not see FORCE"

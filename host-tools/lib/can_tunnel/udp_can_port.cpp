@@ -1,5 +1,7 @@
 #include "host-tools/lib/can_tunnel/udp_can_port.hpp"
 
+#include <poll.h>
+
 namespace bf::cantunnel_host {
 
 bool parse_udp_spec(const std::string& spec, hal::Endpoint& peer) {
@@ -48,9 +50,20 @@ hal::IoResult UdpCanPort::send(const hal::CanFrame& f) {
   return r;
 }
 
+// The portable port drains at most 4 datagrams per call and then says WouldBlock even when every
+// one of them was filtered out: on a busy bridge (the ATI's 2 kHz of frames reaching a PLC that
+// filters them away) a caller looping "until WouldBlock" stopped with its own frames still in
+// the socket, fell behind and lost them to the socket buffer. Here a call goes on while the
+// socket has datagrams (bounded: 64 rounds, 256 datagrams).
 hal::IoResult UdpCanPort::receive(hal::CanFrame& f) {
   keepalive_if_due();
-  return port_->receive(f);
+  hal::IoResult r = port_->receive(f);
+  for (int round = 0; r != hal::IoResult::Ok && round < 64; ++round) {
+    pollfd pf{link_.fd(), POLLIN, 0};
+    if (::poll(&pf, 1, 0) <= 0) break;
+    r = port_->receive(f);
+  }
+  return r;
 }
 
 void UdpCanPort::keepalive_if_due() {

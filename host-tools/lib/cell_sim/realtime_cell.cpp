@@ -16,6 +16,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "firmware/app/cell_config_check.hpp"
 #include "firmware/params/param_node.hpp"
@@ -200,8 +201,13 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   if (o.relaxed_limits) robot_cfg.timeout = 1'000'000;
   CellWorld world(sc, profile, &robot_cfg);
   emulators::AtiEmulatorConfig ecfg;
-  ecfg.model_bus_timing = false;  // vcan has no bus time; answer as soon as the request is read
-  ecfg.turnaround_ns = 0;
+  // vcan has no bus time: answer as soon as the request is read. Over the CAN tunnel, keep the bus
+  // timing (as `beltforce sim sensor` does): a multi-frame answer sent back to back in one burst
+  // made the emulated board's ATI start-up fail again and again (fault 106, measured: 27 failures
+  // in 15 s, vs start-up within ~2 s with the frames spaced as on a 1 Mbit/s bus).
+  const bool tunnel = std::is_same_v<Port, cantunnel_host::UdpCanPort>;
+  ecfg.model_bus_timing = tunnel;
+  if (!tunnel) ecfg.turnaround_ns = 0;
 
   // --- beltforced's configuration: the lockstep cell's, as a parameter record ---
   params::ParamSet ps = params::default_param_set();
@@ -259,7 +265,8 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     set_fifo(o.emulator_priority);  // separate hardware: never above the interrupt threads (robot_emulator.hpp)
     pollfd pf{sensor_can.fd(), POLLIN, 0};
     while (!stop_sensor.load()) {
-      poll(&pf, 1, 10);  // blocks until a request: no timed wake-ups (bus timing is off), 10 ms to see stop
+      if (tunnel) std::this_thread::sleep_for(std::chrono::microseconds(50));  // answers at their bus time
+      else poll(&pf, 1, 10);  // blocks until a request: no timed wake-ups (bus timing is off), 10 ms to see stop
       if (sensor_silent.load()) {  // the fault test: a sensor that stopped answering (requests read, dropped)
         hal::CanFrame f;
         while (sensor_can.receive(f) == hal::IoResult::Ok) {
@@ -304,6 +311,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     }
     facts.sdo_config_read = cr.read;
     facts.sdo_config_written = cr.written;
+    for (const auto& c : cr.changed) std::fprintf(stderr, "sim cell: configured %s\n", c.c_str());
     if (!cr.refused.empty()) {
       std::string all;
       for (const auto& r : cr.refused) all += "\n  " + r;
@@ -336,7 +344,9 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
       if (sensor.stats().sg_answers >= 100) break;
     }
     if (waited > o.startup_timeout_ms || (daemon && !daemon->running()))
-      throw RealtimeError("the device's sensor driver did not reach the sampling state (log " + facts.log_path + "):\n" +
+      throw RealtimeError("the device's sensor driver did not reach the sampling state (ATI emulator: " +
+                          std::to_string(sensor.stats().requests) + " requests, " + std::to_string(sensor.stats().sg_answers) +
+                          " SG answers, " + std::to_string(sensor.stats().ignored) + " ignored; log " + facts.log_path + "):\n" +
                           device_log());
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -344,6 +354,9 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   // --- the robot program in real time ---
   PassProgram program(sc, profile, res);
   Telemetry tel;
+  unsigned pending_cmd = 0, pending_tries = 0;  // the PLC's command awaiting its SDO answer
+  std::uint8_t pending_value = 0;
+  std::uint64_t pending_sent_k = 0;
   bool tpdo2_seen = false;
   auto drain_plc = [&] {
     hal::CanFrame f;
@@ -364,8 +377,13 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
           if (tel.new_fault == Fault::None) tel.new_fault = static_cast<Fault>(fault);
         }
       } else if (f.id == 0x580u + node) {
+        const unsigned idx = le16(f.data, 1);
+        if (idx == pending_cmd) pending_cmd = 0;  // answered (confirmed or aborted): no resend
         if (f.data[0] == 0x60) ++facts.sdo_ok;
-        else if (f.data[0] == 0x80) ++facts.sdo_aborts;
+        else if (f.data[0] == 0x80) {
+          ++facts.sdo_aborts;
+          std::fprintf(stderr, "sim cell: SDO abort 0x%08X for 0x%04X at t=%.3f s\n", static_cast<unsigned>(le32(f.data, 4)), idx, now_s());
+        }
       }
     }
   };
@@ -412,7 +430,25 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     if (in_program) {
       const app::Command cmd = program.command();
       if (cmd.kind != app::CommandKind::None && command_index(cmd.kind) != 0)
-        (void)plc.send(sdo_write_u8(node, command_index(cmd.kind), 1));  // answered asynchronously (drain_plc)
+      {
+        pending_cmd = command_index(cmd.kind);
+        pending_value = 1;
+        pending_sent_k = k;
+        pending_tries = 1;
+        (void)plc.send(sdo_write_u8(node, static_cast<std::uint16_t>(pending_cmd), pending_value));  // answered asynchronously (drain_plc)
+      }
+      // A PLC resends a command whose SDO answer did not come (a frame lost on the tunnel): after
+      // 25 cycles, at most 3 times; the device's commands are idempotent in the states they apply to.
+      if (pending_cmd != 0 && k > pending_sent_k + 25) {
+        if (pending_tries < 4) {
+          std::fprintf(stderr, "sim cell: no SDO answer for 0x%04X: resent at t=%.3f s\n", pending_cmd, now_s());
+          (void)plc.send(sdo_write_u8(node, static_cast<std::uint16_t>(pending_cmd), pending_value));
+          pending_sent_k = k;
+          ++pending_tries;
+        } else {
+          pending_cmd = 0;
+        }
+      }
       f_true = world.begin_cycle(program.s_mm(), program.b_deg());
       late_before = robot.counters().late;
       correction_before = tel.correction_mm;

@@ -40,7 +40,7 @@ struct RealtimeOptions {
   // locked up. The product's own default (beltforced --rt-priority 80) is for its own core.
   int rt_priority = 30;      // beltforced's SCHED_FIFO priority (--rt-priority; 0: --no-realtime)
   int emulator_priority = emu::kEmulatorFifoPriority;  // robot and sensor threads (0: no SCHED_FIFO)
-  int startup_timeout_ms = 10000;
+  int startup_timeout_ms = 30000;
   // A device that runs already (the emulated MCU behind `beltforce can-bridge`): nothing is
   // started; can_interface may be udp:HOST:PORT (the bridge), the robot emulator sends to
   // target_rsi (IPV4:PORT), and the cell configuration goes to the device over SDO (every

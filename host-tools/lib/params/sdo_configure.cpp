@@ -51,6 +51,7 @@ SdoConfigureReport configure_over_sdo(CanLink& link, std::uint8_t node, const Pa
       try {
         sdo.download(p.e->index, p.e->sub, encode(*p.e, p.v));
         ++rep.written;
+        rep.changed.push_back(p.e->name + " = " + format_value(*p.e, p.v));
       } catch (const SdoError&) {
         again.push_back(p);  // maybe after another row changed (cross-checks)
       }
@@ -61,6 +62,7 @@ SdoConfigureReport configure_over_sdo(CanLink& link, std::uint8_t node, const Pa
     try {
       sdo.download(p.e->index, p.e->sub, encode(*p.e, p.v));
       ++rep.written;
+      rep.changed.push_back(p.e->name + " = " + format_value(*p.e, p.v));
     } catch (const SdoError& err) {
       rep.refused.push_back(p.e->name + " = " + format_value(*p.e, p.v) + ": " + describe(err.code()));
     }

@@ -17,6 +17,7 @@ namespace bf::params::host {
 
 struct SdoConfigureReport {
   unsigned read = 0, written = 0;
+  std::vector<std::string> changed;  // "cell.cycle_us = 12000", in the order written
   std::vector<std::string> refused;  // "cell.x = v: 0x06090030 value range exceeded"
 };
 
