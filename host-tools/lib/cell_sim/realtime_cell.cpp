@@ -374,6 +374,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
         const unsigned fault = le16(f.data, 3);
         if (fault != 0) {
           ++facts.emcy_faults;
+          if (o.no_spawn) std::fprintf(stderr, "sim cell: EMCY fault %u at t=%.3f s\n", fault, now_s());
           if (tel.new_fault == Fault::None) tel.new_fault = static_cast<Fault>(fault);
         }
       } else if (f.id == 0x580u + node) {
