@@ -55,16 +55,26 @@ void status_line(const Cell::Runtime& rt, const mps2::StandInWatchdog& wd, std::
   semihost::put_dec(n.samples);
   semihost::puts(" can_frames ");
   semihost::put_dec(n.can_frames);
+  semihost::puts(" retracting ");
+  semihost::put_dec(rt.loop_state().sm.fault_retracting ? 1u : 0u);
+  semihost::puts(" total_um ");
+  put_signed((static_cast<std::int64_t>(rt.loop_state().limiter.total.x.raw()) * 1000) / 65536);
+  semihost::puts(",");
+  put_signed((static_cast<std::int64_t>(rt.loop_state().limiter.total.z.raw()) * 1000) / 65536);
+  semihost::puts(" flags ");
+  semihost::put_dec(rt.last_output().limit_flags);
+  semihost::puts(" backed_um ");
+  put_signed((static_cast<std::int64_t>(rt.loop_state().backed_off_mm.raw()) * 1000) / 65536);
   semihost::puts(" ati_state ");
   semihost::put_dec(static_cast<unsigned>(rt.driver().state()));
-  semihost::puts(" n104 ");
-  semihost::put_dec(rt.faults().count(Fault::SensorBadFrame));
-  semihost::puts(" n105 ");
-  semihost::put_dec(rt.faults().count(Fault::SensorFrameOrder));
-  semihost::puts(" n106 ");
-  semihost::put_dec(rt.faults().count(Fault::SensorStartupFailed));
-  semihost::puts(" n109 ");
-  semihost::put_dec(rt.faults().count(Fault::SensorNoAnswer));
+  for (const FaultInfo& fi : kFaultTable) {  // every fault counted so far: nCODE COUNT
+    const std::uint32_t c = rt.faults().count(fi.code);
+    if (c == 0) continue;
+    semihost::puts(" n");
+    semihost::put_dec(static_cast<unsigned>(fi.code));
+    semihost::puts(" ");
+    semihost::put_dec(c);
+  }
   semihost::puts(" wd_max_us ");
   semihost::put_dec(wd.max_gap_ns() / 1000u);
   semihost::puts(" wd_over ");
@@ -109,10 +119,14 @@ int main() {
   put_signed((static_cast<std::int64_t>(cell.runtime().config().f_ref_n.raw()) * 1000) / 65536);
   semihost::puts("\n");
   std::uint64_t next_status = 0;
+  app::CellState last_state = cell.runtime().loop_state().sm.state;
   for (;;) {
     cell.poll();
     const std::uint64_t now = mps2::now_ns();
-    if (now >= next_status) {
+    // Once a second, and at every state change (the tests read the sequence).
+    const auto state = cell.runtime().loop_state().sm.state;
+    if (now >= next_status || state != last_state) {
+      last_state = state;
       status_line(cell.runtime(), wdg, now);
       next_status = now + 1'000'000'000u;
     }

@@ -14,8 +14,8 @@
 #           QEMU stopped and started on the same flash file: the board loads record 1, and reads
 #           back 20 N and 12000 us
 #   silent  the sensor emulator stops answering 1 s after FORCE: fault 101 latched (TPDO2, EMCY),
-#           the state machine goes to FAULT; the retract motion is printed (a known issue: see
-#           docs/emulated-mcu.md; BF_STRICT_RETRACT=1 fails on it)
+#           the state machine goes to FAULT with its fault retract: the robot backs off the belt
+#           (more than 1 mm, out of contact) before the cell sends <Stop> at the envelope's edge
 #   run-cell-node.sh CELL_NODE_ELF BELTFORCE_BIN MODE
 # Exit: 0 pass, 1 fail, 77 skipped. One QEMU at a time; every wait bounded; the processes started
 # here are stopped by their PIDs on exit. Figures are emulated (TCG on a shared host).
@@ -130,18 +130,14 @@ silent)
   t_101=$(sed -n 's/.*EMCY fault 101 at t=\([0-9.]*\) s.*/\1/p' "$DIR/cell.log" | head -1)
   [ -n "$t_101" ] || fail "no EMCY 101 seen by the PLC"
   gap_fault=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
-  echo "measured: sensor silent at t=${t_silent} s, EMCY 101 at t=${t_101} s, TPDO2 latched 101, state FAULT;"
-  echo "          robot ${gap_fault} mm above the belt when FAULT was reported, robot stop: $(kv robot_stop)"
-  # The fault reaction of 101 is Retract (firmware/faults): the FAULT state's retract motion must
-  # back the tool off the belt. Measured here: the first FAULT reply already carries <Stop> and the
-  # tool stays in the belt (docs/emulated-mcu.md, "Known issues"). Gated until fixed.
-  if awk -v g="$gap_fault" 'BEGIN {exit !(g > 0)}'; then
-    echo "          retract: the robot is off the belt"
-  elif [ "${BF_STRICT_RETRACT:-0}" = 1 ]; then
-    fail "the robot is not off the belt at FAULT (${gap_fault} mm)"
-  else
-    echo "          KNOWN ISSUE: no retract motion before <Stop> (set BF_STRICT_RETRACT=1 to fail on it)"
-  fi
+  gap_end=$(sed -n 's/.*sim cell: robot stopped .*, \(-\{0,1\}[0-9.]*\) mm above the belt.*/\1/p' "$DIR/cell.log" | tail -1)
+  # 101's reaction is Retract: in FAULT the cell backs off (a blind sensor never reports clear, so
+  # to the edge of the correction envelope, then <Stop>; firmware/app/cell_loop_test.cpp).
+  retract_log=$(grep "cell-node: t_ms .* state 4 " "$DIR/board.log" | tail -1 | sed -n 's/.*\(retracting [01] total_um [-0-9,]* flags [0-9]*\).*/\1/p')
+  echo "measured: sensor silent at t=${t_silent} s, EMCY 101 at t=${t_101} s, TPDO2 latched 101, state FAULT (fault retract);"
+  echo "          robot ${gap_fault} mm above the belt at FAULT, ${gap_end} mm when it stopped ($(kv robot_stop)); board: ${retract_log}"
+  [ -n "$gap_end" ] || fail "no final robot position"
+  awk -v g="$gap_end" -v f="$gap_fault" 'BEGIN {exit !(g > 0 && g > f + 1)}' || fail "the robot did not back off the belt (${gap_fault} -> ${gap_end} mm)"
   grep "cell-node:" "$DIR/board.log" | tail -2
   ;;
 *) echo "run-cell-node: unknown mode $MODE"; exit 2 ;;

@@ -94,6 +94,31 @@ TEST(CellIntegration, SilentSensorInForceRetracts) {
   CHECK(r.cell->faults().count(Fault::SensorNoAnswer) > 0);
 }
 
+// The emulated MCU's relaxed limits (sim cell --relaxed-limits): 50 ms per ATI request, samples
+// trusted for 200 ms, the sensor timed out at 500 ms. The stale force keeps the controller
+// pressing for the first 200 ms (by design: force_max_age_us), then it holds; at the timeout the
+// retract starts from where the tool is, which is the place to compare with.
+TEST(CellIntegration, SilentSensorInForceRetractsWithRelaxedLimits) {
+  app::CellConfig cfg = app::default_cell_config();
+  cfg.force_max_age_us = 200'000;
+  cfg.sensor_timeout_us = 500'000;
+  cfg.ati.response_timeout_ns = 50'000'000;
+  cfg.step_budget_us = 100'000;
+  cfg.rsi_missing_limit_cycles = 100;
+  Rig r(testrig::rig_params(cfg));
+  CHECK(r.to_force());
+  r.run_ms(500);
+  r.sensor->faults().no_answer = emulators::AtiFaultInjection::kForever;
+  r.run_until([&] { return r.state() == CellState::Fault; }, 1000);
+  CHECK(r.state() == CellState::Fault);
+  LONGS_EQUAL(static_cast<int>(Fault::SensorTimeout), static_cast<int>(r.cell->faults().latched()));
+  CHECK(r.cell->loop_state().sm.fault_retracting);
+  const double z_fault = r.robot.actual()[2];
+  r.run_ms(100);
+  CHECK(r.cell->loop_state().sm.fault_retracting);
+  CHECK(r.robot.actual()[2] > z_fault + 0.5);  // backing away from the belt
+}
+
 TEST(CellIntegration, CriticalStatusAndSaturationRetract) {
   {
     Rig r;

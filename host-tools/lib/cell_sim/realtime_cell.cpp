@@ -499,6 +499,8 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     StallWatch stalls(facts);  // for the robot program only
     return emu::run_udp(robot, uo);
   }();
+  std::fprintf(stderr, "sim cell: robot stopped (%s) at t=%.3f s, %.3f mm above the belt (TPDO2 state %u, latched %u)\n",
+               emu::to_string(sum.stop), now_s(), robot.actual()[2] - CellWorld::kSurfaceZ, static_cast<unsigned>(tel.state), tel.latched);
   if (daemon) {
     if (!stop_sent) daemon->signal(SIGTERM);  // the robot stopped by itself (Timeout, POSCORR)
     facts.beltforced_exit = daemon->wait(3000);
