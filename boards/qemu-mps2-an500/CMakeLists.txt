@@ -170,7 +170,7 @@ target_link_libraries(cell_node PRIVATE bf_board_net_qemu bf_firmware bf_board_q
 target_link_options(cell_node PRIVATE ${BF_NANO})
 bf_firmware_flags(cell_node)
 bf_mcu_image(cell_node MEMORY mem_mps2_an500.ld)
-foreach(mode force save silent)
+foreach(mode force save silent faults)
   add_test(NAME cell_node_${mode}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-cell-node.sh $<TARGET_FILE:cell_node> ${BF_BELTFORCE} ${mode})
   set_tests_properties(cell_node_${mode} PROPERTIES LABELS "emulated-mcu" TIMEOUT 180 SKIP_RETURN_CODE 77)

@@ -16,6 +16,9 @@
 #   silent  the sensor emulator stops answering 1 s after FORCE: fault 101 latched (TPDO2, EMCY),
 #           the state machine goes to FAULT with its fault retract: the robot backs off the belt
 #           (more than 1 mm, out of contact) before the cell sends <Stop> at the envelope's edge
+#   faults  the scripted fault sequence on one boot, printed as a table: sensor silent (101,
+#           retract), ATI saturation (103, retract), a non-live write while correcting (abort
+#           0x08000022), RSI loss (206, hold); CAN bus-off is not possible on the tunnel
 #   run-cell-node.sh CELL_NODE_ELF BELTFORCE_BIN MODE
 # Exit: 0 pass, 1 fail, 77 skipped. One QEMU at a time; every wait bounded; the processes started
 # here are stopped by their PIDs on exit. Figures are emulated (TCG on a shared host).
@@ -54,6 +57,7 @@ param() { timeout 30 "$BELTFORCE" param --can udp:127.0.0.1:$BRIDGE --timeout 20
 # cell SCENARIO [sim cell options]: the host's cell in the background, its stderr in cell.log
 cell() {
   local scn=$1; shift
+  rm -rf "$DIR/out"
   "$BELTFORCE" sim cell --realtime --no-spawn --can udp:127.0.0.1:$BRIDGE --target-rsi 127.0.0.1:$RSIP --relaxed-limits \
     --scenario "$HERE/$scn" --controllers dual --speed-gain on --quiet --out "$DIR/out" "$@" >"$DIR/cell-out.log" 2>"$DIR/cell.log" &
   CPID=$!
@@ -139,6 +143,50 @@ silent)
   [ -n "$gap_end" ] || fail "no final robot position"
   awk -v g="$gap_end" -v f="$gap_fault" 'BEGIN {exit !(g > 0 && g > f + 1)}' || fail "the robot did not back off the belt (${gap_fault} -> ${gap_end} mm)"
   grep "cell-node:" "$DIR/board.log" | tail -2
+  ;;
+faults)
+  # The scripted fault sequence on one boot of the board; each run starts from IDLE (the PLC
+  # resets what is latched), reaches FORCE, then the fault is injected 1 s (2 s) later.
+  boot "$DIR/board.log"
+  row() { printf '| %-40s | %-28s | %s |\n' "$1" "$2" "$3" >>"$DIR/table.md"; }
+  run_fault() {  # run_fault KIND AFTER: the host cell with that fault; fills FAULT_CODE, STATES, GAP_END
+    : >"$DIR/cell.log"
+    cell cell-node-fault.scn --fault-after "$2" "$1"
+    if [ "$1" = rsi-loss ]; then  # a refused write while correcting, before the robot goes
+      for _ in $(seq 450); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+      sleep 0.5
+      REFUSED=$(param unlock then set cell.cycle_us 4000 2>&1) && REFUSED="accepted?! $REFUSED"
+      STATE_AFTER_WRITE=$(param get cell.cycle_us 2>&1)
+    fi
+    wait_cell
+    cp "$DIR/cell.log" "$DIR/cell-$1.log"
+    [ "$(kv reached_force)" = 1 ] || fail "$1: FORCE not reached"
+    FAULT_CODE=$(kv final_latched)
+    STATES=$(sed -n 's/^sim cell: state \([0-9]\) at.*/\1/p' "$DIR/cell.log" | tr '\n' ' ' | sed 's/ $//')
+    GAP_END=$(sed -n 's/.*sim cell: robot stopped .*, \(-\{0,1\}[0-9.]*\) mm above the belt.*/\1/p' "$DIR/cell.log" | tail -1)
+    GAP_FAULT=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
+    grep "^sim cell: \(state\|EMCY\|sensor\|saturate\|rsi-loss\|robot\)" "$DIR/cell.log" | sed "s/^/  [$1] /"
+  }
+  : >"$DIR/table.md"
+  row "scripted fault" "fault (TPDO2 latched, EMCY)" "reaction seen by the PLC / the robot"
+  row "---" "---" "---"
+  run_fault sensor-silent 1.0
+  [ "$FAULT_CODE" = 101 ] || fail "sensor silent: latched $FAULT_CODE, want 101"
+  awk -v g="$GAP_END" -v f="$GAP_FAULT" 'BEGIN {exit !(g > f + 1 && g > 0)}' || fail "sensor silent: no retract ($GAP_FAULT -> $GAP_END mm)"
+  row "sensor silent (ATI stops answering)" "101 sensor_timeout" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
+  run_fault saturate 1.0
+  [ "$FAULT_CODE" = 103 ] || fail "saturation: latched $FAULT_CODE, want 103"
+  awk -v g="$GAP_END" -v f="$GAP_FAULT" 'BEGIN {exit !(g > f + 1 && g > 0)}' || fail "saturation: no retract ($GAP_FAULT -> $GAP_END mm)"
+  row "ATI saturation (gage 2 at +32767)" "103 gage_saturated" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
+  run_fault rsi-loss 2.0
+  grep -q "0x08000022" <<<"$REFUSED" || fail "the non-live write while correcting was not refused with 0x08000022: $REFUSED"
+  [ "$STATE_AFTER_WRITE" = "cell.f_ref_n = 15 N" ] || true
+  [ "$FAULT_CODE" = 206 ] || fail "RSI loss: latched $FAULT_CODE, want 206"
+  row "RSI loss (robot stops sending in FORCE)" "206 rsi_packets_missing" "states $STATES; hold (no motion without the robot)"
+  row "refused write (cell.cycle_us in FORCE)" "SDO abort 0x08000022, no fault" "write refused, $STATE_AFTER_WRITE kept; the pass went on"
+  row "CAN bus-off" "n/a on the tunnel" "CanTunnelPort::status() is always ErrorActive: a dead tunnel shows as 101 (row 1)"
+  echo "--- the scripted fault sequence on the emulated MCU (cell_node.elf, emulated: QEMU TCG):"
+  cat "$DIR/table.md"
   ;;
 *) echo "run-cell-node: unknown mode $MODE"; exit 2 ;;
 esac

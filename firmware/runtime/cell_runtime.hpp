@@ -354,12 +354,14 @@ class CellRuntime {
     last_can_ = cs;
   }
 
-  // RsiPacketsMissing (Hold) once a gap while correcting exceeds rsi_missing_limit_cycles. A
-  // silence past the session gap is the end of the robot's RSI session instead: the next packet
-  // opens a new one, which while correcting is RsiSessionRestarted (the link's rule, rsi_session.hpp).
+  // RsiPacketsMissing (Hold) once a gap while correcting exceeds rsi_missing_limit_cycles, also
+  // when it is past the session gap by then (the next packet opens a new session, which while
+  // correcting is RsiSessionRestarted, rsi_session.hpp): a robot gone silent while the cell
+  // corrects is a fault either way. (This used to return first on a silence past the session gap;
+  // with gap_cycles equal to the limit, which validate() accepts, the fault then never came and
+  // the cell stayed in FORCE without a robot: found on the emulated MCU, run-cell-node.sh faults.)
   void watch_rsi_gap(std::uint64_t now) {
     if (!have_packet_ || gap_reported_ || now <= last_packet_ns_) return;
-    if (rsi::silent_too_long(link_->config().session, link_->session(), now)) return;
     const std::uint64_t cycles = (now - last_packet_ns_) / (std::uint64_t{cfg().cycle_us} * 1000u);
     if (cycles > cfg().rsi_missing_limit_cycles && app::correcting(loop_.sm)) {
       app::on_rsi_gap(cfg(), loop_, static_cast<std::uint32_t>(cycles));

@@ -45,7 +45,9 @@ const char* kUsage =
     "  --no-spawn        the device runs already (the emulated MCU): start nothing, configure it over SDO\n"
     "                    (each differing Config row written), send RSI to --target-rsi IPV4:PORT\n"
     "  --target-rsi EP   the running device's RSI address (with --no-spawn)\n"
-    "  --sensor-silent-after S  the ATI emulator stops answering S s after FORCE (fault test)\n"
+    "  --fault-after S KIND  S s after FORCE: sensor-silent (the ATI emulator stops answering), saturate\n"
+    "                    (gage 2 held at +32767) or rsi-loss (the robot stops sending); fault tests\n"
+    "  --sensor-silent-after S  = --fault-after S sensor-silent\n"
     "  No CAN here (exit 3)? Run it in the VM of tests/vm (docs/vcan-vm.md):\n"
     "    tests/vm/vcan-run.sh -- build/host/bin/beltforce sim cell --realtime --can vcan0 --relaxed-limits \\\n"
     "        --scenario host-tools/scenarios/realtime-short.scn --out out/cell-rt\n"
@@ -94,7 +96,15 @@ int run_sim_cell(const bf::cli::Args& args) {
     else if (a == "--relaxed-limits") rt.relaxed_limits = true;
     else if (a == "--no-spawn") rt.no_spawn = true;
     else if (a == "--target-rsi") rt.target_rsi = next();
-    else if (a == "--sensor-silent-after") rt.sensor_silent_after_s = std::atof(next().c_str());
+    else if (a == "--sensor-silent-after") rt.fault_after_s = std::atof(next().c_str());
+    else if (a == "--fault-after") {
+      rt.fault_after_s = std::atof(next().c_str());
+      rt.fault_kind = next();
+      if (rt.fault_kind != "sensor-silent" && rt.fault_kind != "saturate" && rt.fault_kind != "rsi-loss") {
+        std::fprintf(stderr, "beltforce sim cell: --fault-after S KIND: KIND is sensor-silent, saturate or rsi-loss\n");
+        return 2;
+      }
+    }
     else if (a == "--rt-priority") {
       const std::string v = next();
       char* end = nullptr;

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "tests/host/runtime_rig.hpp"
+#include "firmware/app/cell_config_check.hpp"
 #include "firmware/sensing/frames.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -117,6 +118,22 @@ TEST(CellIntegration, SilentSensorInForceRetractsWithRelaxedLimits) {
   r.run_ms(100);
   CHECK(r.cell->loop_state().sm.fault_retracting);
   CHECK(r.robot.actual()[2] > z_fault + 0.5);  // backing away from the belt
+}
+
+// The session gap equal to the packets-missing limit (valid): a robot that stops sending while
+// the cell presses is still RsiPacketsMissing (Hold), not a silent end of session.
+TEST(CellIntegration, RobotSilentWithTheSessionGapAtTheLimitHolds) {
+  app::CellConfig cfg = app::default_cell_config();
+  cfg.rsi_missing_limit_cycles = 100;
+  cfg.rsi.session.gap_cycles = 100;
+  CHECK(app::validate(cfg) == Fault::None);
+  Rig r(testrig::rig_params(cfg));
+  CHECK(r.to_force());
+  r.run_ms(200);
+  r.robot_sends = false;
+  r.run_ms(600);  // 150 cycles of 4 ms
+  CHECK(r.state() == CellState::Fault);
+  LONGS_EQUAL(static_cast<int>(Fault::RsiPacketsMissing), static_cast<int>(r.cell->faults().latched()));
 }
 
 TEST(CellIntegration, CriticalStatusAndSaturationRetract) {

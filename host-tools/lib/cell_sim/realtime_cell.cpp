@@ -416,6 +416,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   std::uint64_t late_before = 0, stop_at = 0;
   bool in_program = false, stop_sent = false;
   double force_at_s = -1;
+  bool fault_injected = false;
   app::CellState last_state = tel.state;
   const auto grace_cycles = static_cast<std::uint64_t>(1000 / sc.cycle_ms);  // 1 s for the final <Stop>
   emu::UdpRunOptions uo;
@@ -471,9 +472,12 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
       force_at_s = now_s();
       std::fprintf(stderr, "sim cell: FORCE at t=%.3f s\n", force_at_s);
     }
-    if (o.sensor_silent_after_s >= 0 && force_at_s >= 0 && !sensor_silent.load() && now_s() > force_at_s + o.sensor_silent_after_s) {
-      sensor_silent = true;
-      std::fprintf(stderr, "sim cell: sensor silent from t=%.3f s\n", now_s());
+    if (o.fault_after_s >= 0 && force_at_s >= 0 && !fault_injected && now_s() > force_at_s + o.fault_after_s) {
+      fault_injected = true;
+      if (o.fault_kind == "saturate") sensor.faults().saturate_gage = 2;  // mu is held here
+      else if (o.fault_kind == "rsi-loss") robot.finish();
+      else sensor_silent = true;
+      std::fprintf(stderr, "sim cell: %s from t=%.3f s\n", o.fault_kind == "sensor-silent" ? "sensor silent" : o.fault_kind.c_str(), now_s());
     }
     if (tel.state != last_state) {
       // The robot's side of it: how far the tool stands above (+) or presses into (-) the belt's surface.
@@ -499,6 +503,20 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     StallWatch stalls(facts);  // for the robot program only
     return emu::run_udp(robot, uo);
   }();
+  if (fault_injected && o.fault_kind == "rsi-loss") {  // the robot is gone: the PLC watches the cell react
+    for (int waited = 0; waited < 3000; waited += 5) {
+      {
+        std::lock_guard<std::mutex> g(mu);
+        drain_plc();
+      }
+      if (tel.state != last_state) {
+        std::fprintf(stderr, "sim cell: state %u at t=%.3f s (latched %u, TPDO1 force %.2f N, correction %.3f mm, robot gone)\n",
+                     static_cast<unsigned>(tel.state), now_s(), tel.latched, tel.force_n, tel.correction_mm);
+        last_state = tel.state;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
   std::fprintf(stderr, "sim cell: robot stopped (%s) at t=%.3f s, %.3f mm above the belt (TPDO2 state %u, latched %u)\n",
                emu::to_string(sum.stop), now_s(), robot.actual()[2] - CellWorld::kSurfaceZ, static_cast<unsigned>(tel.state), tel.latched);
   if (daemon) {

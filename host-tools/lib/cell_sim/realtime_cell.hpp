@@ -47,9 +47,12 @@ struct RealtimeOptions {
   // differing Config row written, as a commissioning PLC would) instead of a parameter file.
   bool no_spawn = false;
   std::string target_rsi;
-  // The fault test: the ATI emulator stops answering this long after the PLC first saw FORCE
-  // (< 0: never).
-  double sensor_silent_after_s = -1;
+  // The fault tests: fault_after_s after the PLC first saw FORCE (< 0: never) the cell injects
+  //   sensor-silent  the ATI emulator stops answering
+  //   saturate       the ATI emulator holds gage 2 at +32767
+  //   rsi-loss       the robot stops sending RSI (the PLC keeps watching the telemetry for 3 s)
+  double fault_after_s = -1;
+  std::string fault_kind = "sensor-silent";
 };
 
 // What the real-time run adds to the lockstep metrics.
