@@ -165,7 +165,8 @@ faults)
     STATES=$(sed -n 's/^sim cell: state \([0-9]\) at.*/\1/p' "$DIR/cell.log" | tr '\n' ' ' | sed 's/ $//')
     GAP_END=$(sed -n 's/.*sim cell: robot stopped .*, \(-\{0,1\}[0-9.]*\) mm above the belt.*/\1/p' "$DIR/cell.log" | tail -1)
     GAP_FAULT=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
-    grep "^sim cell: \(state\|EMCY\|sensor\|saturate\|rsi-loss\|robot\)" "$DIR/cell.log" | sed "s/^/  [$1] /"
+    grep "^sim cell: \(state\|EMCY\|sensor\|saturate\|rsi-loss\|robot\)" "$DIR/cell.log" |
+      awk '/EMCY fault/ { if (seen[$4]++) next } { print }' | sed "s/^/  [$1] /"  # each EMCY code once
   }
   : >"$DIR/table.md"
   row "scripted fault" "fault (TPDO2 latched, EMCY)" "reaction seen by the PLC / the robot"
@@ -180,10 +181,10 @@ faults)
   row "ATI saturation (gage 2 at +32767)" "103 gage_saturated" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
   run_fault rsi-loss 2.0
   grep -q "0x08000022" <<<"$REFUSED" || fail "the non-live write while correcting was not refused with 0x08000022: $REFUSED"
-  [ "$STATE_AFTER_WRITE" = "cell.f_ref_n = 15 N" ] || true
+  [ "$STATE_AFTER_WRITE" = "cell.cycle_us = 12000 us" ] || fail "after the refused write: $STATE_AFTER_WRITE"
   [ "$FAULT_CODE" = 206 ] || fail "RSI loss: latched $FAULT_CODE, want 206"
   row "RSI loss (robot stops sending in FORCE)" "206 rsi_packets_missing" "states $STATES; hold (no motion without the robot)"
-  row "refused write (cell.cycle_us in FORCE)" "SDO abort 0x08000022, no fault" "write refused, $STATE_AFTER_WRITE kept; the pass went on"
+  row "refused write (cell.cycle_us in FORCE)" "SDO abort 0x08000022, no fault" "write refused while correcting, $STATE_AFTER_WRITE kept, the cell stayed in FORCE"
   row "CAN bus-off" "n/a on the tunnel" "CanTunnelPort::status() is always ErrorActive: a dead tunnel shows as 101 (row 1)"
   echo "--- the scripted fault sequence on the emulated MCU (cell_node.elf, emulated: QEMU TCG):"
   cat "$DIR/table.md"
