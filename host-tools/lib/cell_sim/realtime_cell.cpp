@@ -303,7 +303,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     // The device's node comes up within the tunnel's greeting time: a few tries.
     for (int attempt = 0;; ++attempt) {
       try {
-        cr = params::host::configure_over_sdo(*cfg_link, node, ps, 2000);
+        cr = params::host::configure_over_sdo(*cfg_link, node, ps, 500);
         break;
       } catch (const params::host::SdoError& e) {
         if (attempt == 4) throw RealtimeError(std::string("configuring the device over SDO: ") + e.what());

@@ -29,6 +29,20 @@ std::vector<std::uint8_t> encode(const Entry& e, std::int64_t v) {
   return d;
 }
 
+// The tunnel is UDP: a request or its answer can be lost (the emulated board's LAN9118 FIFO
+// overflows when the host is loaded). A transfer that timed out is tried again, up to 4 times;
+// an abort from the device is its answer and is not retried.
+template <class F>
+auto with_retries(F&& f) {
+  for (int attempt = 1;; ++attempt) {
+    try {
+      return f();
+    } catch (const SdoError& e) {
+      if (e.code() != canopen::Abort::Timeout || attempt == 4) throw;
+    }
+  }
+}
+
 }  // namespace
 
 SdoConfigureReport configure_over_sdo(CanLink& link, std::uint8_t node, const ParamSet& want, int timeout_ms) {
@@ -43,13 +57,13 @@ SdoConfigureReport configure_over_sdo(CanLink& link, std::uint8_t node, const Pa
     if (!writable_value(e)) continue;
     const std::int64_t v = e.row->get(want, e.element);
     ++rep.read;
-    if (decode(e, sdo.upload(e.index, e.sub)) != v) todo.push_back({&e, v});
+    if (decode(e, with_retries([&] { return sdo.upload(e.index, e.sub); })) != v) todo.push_back({&e, v});
   }
   for (int pass = 0; pass < 3 && !todo.empty(); ++pass) {
     std::vector<Pending> again;
     for (const Pending& p : todo) {
       try {
-        sdo.download(p.e->index, p.e->sub, encode(*p.e, p.v));
+        with_retries([&] { sdo.download(p.e->index, p.e->sub, encode(*p.e, p.v)); });
         ++rep.written;
         rep.changed.push_back(p.e->name + " = " + format_value(*p.e, p.v));
       } catch (const SdoError&) {
@@ -60,7 +74,7 @@ SdoConfigureReport configure_over_sdo(CanLink& link, std::uint8_t node, const Pa
   }
   for (const Pending& p : todo) {
     try {
-      sdo.download(p.e->index, p.e->sub, encode(*p.e, p.v));
+      with_retries([&] { sdo.download(p.e->index, p.e->sub, encode(*p.e, p.v)); });
       ++rep.written;
       rep.changed.push_back(p.e->name + " = " + format_value(*p.e, p.v));
     } catch (const SdoError& err) {
