@@ -38,6 +38,8 @@ void put_signed(std::int64_t v) {
   semihost::put_dec(static_cast<std::uint64_t>(v));
 }
 
+mps2::BoardUdp* g_udp = nullptr;  // for its counters in the status line
+
 void status_line(const Cell::Runtime& rt, const mps2::StandInWatchdog& wd, std::uint64_t now) {
   const params::CellStatus st = rt.status();
   const runtime::RuntimeCounters& n = rt.counters();
@@ -75,6 +77,10 @@ void status_line(const Cell::Runtime& rt, const mps2::StandInWatchdog& wd, std::
     semihost::puts(" ");
     semihost::put_dec(c);
   }
+  if (g_udp != nullptr) {  // datagrams the stack dropped: a full port queue, and in all
+    semihost::puts(" net_queue_full ");
+    semihost::put_dec(g_udp->stack().counters().drop_queue_full);
+  }
   semihost::puts(" wd_max_us ");
   semihost::put_dec(wd.max_gap_ns() / 1000u);
   semihost::puts(" wd_over ");
@@ -105,6 +111,7 @@ int main() {
     semihost::puts("cell-node: no LAN9118 at 0xA0000000 (run with -nic user,model=lan9118)\n");
     return 2;
   }
+  g_udp = &net->udp;
   static const mps2::BoardClock clock;
   static Cell cell(net->can, net->udp, clock, store, wdg, mps2::kHostIp);
   (void)cell.boot(true);  // a tunnel always joins its "bus"
