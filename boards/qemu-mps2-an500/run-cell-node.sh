@@ -162,7 +162,18 @@ faults)
   # resets what is latched), reaches FORCE, then the fault is injected 1 s (2 s) later.
   boot "$DIR/board.log"
   row() { printf '| %-40s | %-28s | %s |\n' "$1" "$2" "$3" >>"$DIR/table.md"; }
-  run_fault() {  # run_fault KIND AFTER: the host cell with that fault; fills FAULT_CODE, STATES, GAP_END
+  # A FAULT before the injection is the emulator's, not the scenario's (a loaded host stalls the
+  # tunnel for 0.5 s now and then: 101): printed, and that run is done once more.
+  premature() { awk '/ from t=/ {exit 1} /sim cell: state 4 / {exit 0} END {exit 1}' "$DIR/cell.log"; }
+  run_fault() {
+    run_fault_once "$@"
+    if premature; then
+      echo "  [$1] FAULT (latched $FAULT_CODE) before the injection: an emulator stall; run again"
+      run_fault_once "$@"
+      premature && fail "$1: FAULT before the injection twice"
+    fi
+  }
+  run_fault_once() {  # run_fault_once KIND AFTER: the host cell with that fault; fills FAULT_CODE, STATES, GAP_END
     : >"$DIR/cell.log"
     cell cell-node-fault.scn --fault-after "$2" "$1"
     if [ "$1" = rsi-loss ]; then  # a refused write while correcting, before the robot goes

@@ -199,6 +199,11 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   emu::RobotEmulatorConfig robot_cfg = CellWorld::robot_config(sc);
   robot_cfg.holdon = false;
   if (o.relaxed_limits) robot_cfg.timeout = 1'000'000;
+  // The emulated MCU's fault runs retract to the cell's correction envelope (max_total_mm); with
+  // the robot's POSCORR limit at the same 5 mm either could trip first, and when the robot's did,
+  // it stopped sending with the cell still retracting (a PLC reset then stays refused until packets
+  // come back). The robot's limit is the outer one here, 0.5 mm beyond the cell's.
+  if (o.no_spawn) robot_cfg.poscorr_mm = sc.max_total_correction_mm + 0.5;
   CellWorld world(sc, profile, &robot_cfg);
   emulators::AtiEmulatorConfig ecfg;
   // vcan has no bus time: answer as soon as the request is read. Over the CAN tunnel, keep the bus
