@@ -1,0 +1,218 @@
+#!/usr/bin/env bash
+# The emulated MCU product end to end (ctests cell_node_*, label emulated-mcu): QEMU runs
+# cell_node.elf (the NUCLEO image's composition, runtime::McuCell, on the tunnel/LAN9118/flash-file
+# HAL) against the host's cell: `beltforce sim cell --realtime --no-spawn` plays the KUKA robot
+# emulator (RSI over UDP to the board), the ATI emulator (its wrench from the contact model of the
+# CellWorld) and the PLC (SDO commands, TPDO telemetry), both through `beltforce can-bridge`.
+#   QEMU cell_node.elf  CAN 47000 <-UDP-> can-bridge <-UDP-> sim cell (sensor, PLC), beltforce param
+#                       RSI 49152 <-UDP (hostfwd)----------> sim cell (robot)
+# Modes:
+#   force   the PLC configures the blank board over SDO, enables and approaches: FORCE reached;
+#           2 s after FORCE `beltforce param unlock then set cell.f_ref_n 20` (0x2200) mid-pass: TPDO1's force
+#           moves from ~15 N to ~20 N (means over 1 s windows, each within 1.5 N)
+#   save    `beltforce param set cell.f_ref_n 20 then set cell.cycle_us 12000 then save` (0x1010);
+#           QEMU stopped and started on the same flash file: the board loads record 1, and reads
+#           back 20 N and 12000 us
+#   silent  the sensor emulator stops answering 1 s after FORCE: fault 101 latched (TPDO2, EMCY),
+#           the state machine goes to FAULT with its fault retract: the robot backs off the belt
+#           (more than 1 mm, out of contact) before the cell sends <Stop> at the envelope's edge
+#   faults  the scripted fault sequence on one boot, printed as a table: sensor silent (101,
+#           retract), ATI saturation (103, retract), a non-live write while correcting (abort
+#           0x08000022), RSI loss (206, hold); CAN bus-off is not possible on the tunnel
+#   run-cell-node.sh CELL_NODE_ELF BELTFORCE_BIN MODE
+# Exit: 0 pass, 1 fail, 77 skipped. One QEMU at a time; every wait bounded; the processes started
+# here are stopped by their PIDs on exit. Figures are emulated (TCG on a shared host).
+set -euo pipefail
+ELF=$1; BELTFORCE=$2; MODE=$3
+HERE=$(cd "$(dirname "$0")" && pwd)
+[ -x "$BELTFORCE" ] || { echo "run-cell-node: no host beltforce at $BELTFORCE (build the host preset): skipped"; exit 77; }
+command -v qemu-system-arm >/dev/null || { echo "run-cell-node: qemu-system-arm missing: skipped"; exit 77; }
+CANP=$((40000 + RANDOM % 10000)); RSIP=$((50000 + RANDOM % 10000))
+DIR=$(mktemp -d)
+QPID=; BPID=; CPID=
+cleanup() {
+  for p in $CPID $BPID $QPID; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  [ -n "${BF_KEEP:-}" ] && { echo "run-cell-node: logs kept in $DIR"; return; }
+  rm -rf "$DIR"
+}
+trap cleanup EXIT
+fail() {
+  echo "run-cell-node: $MODE: FAIL: $*"
+  for f in "$DIR"/*.log "$DIR"/out/realtime.txt; do [ -f "$f" ] && { echo "--- $(basename "$f"):"; tail -60 "$f"; }; done
+  exit 1
+}
+boot() {  # boot LOG: the board on the flash file; waits for its banner
+  qemu-system-arm -M mps2-an500 -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native \
+    -nic user,model=lan9118,hostfwd=udp:127.0.0.1:$CANP-10.0.2.15:47000,hostfwd=udp:127.0.0.1:$RSIP-10.0.2.15:49152 \
+    -kernel "$ELF" -append "$DIR/flash.bin" >"$1" 2>&1 &
+  QPID=$!
+  for _ in $(seq 100); do grep -q "CellRuntime" "$1" && break; sleep 0.1; done
+  grep -q "CellRuntime" "$1" || fail "the board did not start"
+  sleep 0.7  # the bridge greets the board every 0.5 s: then the board answers it
+}
+stop_board() { kill "$QPID" 2>/dev/null || true; wait "$QPID" 2>/dev/null || true; QPID=; }
+# beltforce param; tried again (at most 3 times) when an SDO answer did not come: a frame can be
+# lost on the tunnel when the host is loaded (the LAN9118 model's FIFO, slirp), as on a real bus
+# a PLC retries. The commands used here are idempotent (get, unlock, set, save).
+param() {
+  local out rc
+  for attempt in 1 2 3; do
+    out=$(timeout 30 "$BELTFORCE" param --can udp:127.0.0.1:$BRIDGE --timeout 2000 "$@" 2>&1) && rc=0 || rc=$?
+    [ $rc = 0 ] && { printf '%s\n' "$out"; return 0; }
+    grep -q "timed out" <<<"$out" || break
+    echo "run-cell-node: param $*: no answer (attempt $attempt), again" >&2
+  done
+  printf '%s\n' "$out"
+  return $rc
+}
+# cell SCENARIO [sim cell options]: the host's cell in the background, its stderr in cell.log
+cell() {
+  local scn=$1; shift
+  rm -rf "$DIR/out"
+  "$BELTFORCE" sim cell --realtime --no-spawn --can udp:127.0.0.1:$BRIDGE --target-rsi 127.0.0.1:$RSIP --relaxed-limits \
+    --scenario "$HERE/$scn" --controllers dual --speed-gain on --quiet --out "$DIR/out" "$@" >"$DIR/cell-out.log" 2>"$DIR/cell.log" &
+  CPID=$!
+}
+wait_cell() {  # bounded: 90 s
+  for _ in $(seq 900); do kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$CPID" 2>/dev/null && fail "the host cell did not finish within 90 s"
+  wait "$CPID" && CRC=0 || CRC=$?
+  CPID=
+}
+kv() { sed -n "s/^dual-sg\.$1=//p" "$DIR/out/realtime.txt"; }
+# mean_f FROM TO: mean TPDO1 force (trace f_meas_n) over trace rows with FROM <= t_s < TO
+mean_f() { awk -F, -v a="$1" -v b="$2" 'NR>1 && $1>=a && $1<b {s+=$5; n++} END {if (n) printf "%.2f", s/n; else print "nan"}' "$DIR/out/trace-dual-sg.csv"; }
+near() { awk -v v="$1" -v w="$2" -v t="$3" 'BEGIN {exit !(v != "nan" && v >= w - t && v <= w + t)}'; }
+
+"$BELTFORCE" can-bridge --listen 127.0.0.1:0 --peer 127.0.0.1:$CANP >"$DIR/bridge.log" 2>&1 &
+BPID=$!
+for _ in $(seq 50); do grep -q "listening on" "$DIR/bridge.log" && break; sleep 0.1; done
+BRIDGE=$(sed -n 's/^can-bridge: listening on 127.0.0.1:\([0-9]*\)$/\1/p' "$DIR/bridge.log")
+[ -n "$BRIDGE" ] || fail "bridge did not start"
+
+case $MODE in
+force)
+  boot "$DIR/board.log"
+  cell cell-node.scn
+  for _ in $(seq 450); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+  grep -q "FORCE at" "$DIR/cell.log" || fail "FORCE not reached within 45 s"
+  sleep 2
+  out=$(param unlock then set cell.f_ref_n 20) || fail "F_ref write: $out"  # operational: unlock (0x2000) first, as a PLC does
+  echo "F_ref write mid-pass: $out"
+  wait_cell
+  [ "$(kv reached_force)" = 1 ] || fail "the host cell did not see FORCE"
+  [ "$(kv completed)" = 1 ] || fail "the pass did not complete (exit $CRC)"
+  t_f=$(awk -F, 'NR>1 && $3==2 {print $1; exit}' "$DIR/out/trace-dual-sg.csv")
+  t_end=$(awk -F, 'NR>1 && $3==2 {t=$1} END {print t}' "$DIR/out/trace-dual-sg.csv")
+  before=$(mean_f "$(awk -v t="$t_f" 'BEGIN{print t+0.9}')" "$(awk -v t="$t_f" 'BEGIN{print t+1.9}')")
+  after=$(mean_f "$(awk -v t="$t_end" 'BEGIN{print t-1.0}')" "$t_end")
+  echo "measured: FORCE in the trace at t=${t_f} s (trace time); TPDO1 force mean ${before} N over [FORCE+0.9, +1.9) s (F_ref 15 N),"
+  echo "          ${after} N over the last 1 s of FORCE (after the write of 20 N); robot cycles $(kv robot_cycles), late $(kv robot_late),"
+  echo "          RSI RTT p99 $(kv rtt_p99_us) us, TPDO1 frames $(kv tpdo1), SDO rows read/written while configuring $(kv sdo_config_read)/$(kv sdo_config_written)"
+  grep "^sim cell:" "$DIR/cell.log" || true
+  near "$before" 15 1.5 || fail "force before the write: ${before} N, want 15 +- 1.5"
+  near "$after" 20 1.5 || fail "force after the write: ${after} N, want 20 +- 1.5"
+  grep "cell-node:" "$DIR/board.log" | tail -2
+  ;;
+save)
+  boot "$DIR/board1.log"
+  grep "store load status" "$DIR/board1.log"
+  out=$(param get cell.f_ref_n) || fail "get: $out"
+  echo "blank flash: $out"; [ "$out" = "cell.f_ref_n = 15 N" ] || fail "default f_ref: $out"
+  out=$(param set cell.f_ref_n 20 then set cell.cycle_us 12000 then save) || fail "set/save: $out"
+  echo "$out"
+  stop_board
+  boot "$DIR/board2.log"
+  grep "store load status" "$DIR/board2.log"
+  grep -q "store load status 0 seq 1 f_ref_mn 20000" "$DIR/board2.log" || fail "the restarted board did not load record 1 with 20 N"
+  out=$(param get cell.f_ref_n then get cell.cycle_us) || fail "get after restart: $out"
+  echo "after restart: $out"
+  grep -q "^cell.f_ref_n = 20 N$" <<<"$out" || fail "f_ref after restart: $out"
+  grep -q "^cell.cycle_us = 12000 us$" <<<"$out" || fail "cycle after restart: $out"
+  echo "measured: record saved over CAN (0x1010), loaded after the restart (sequence 1): f_ref 20 N, cycle 12000 us"
+  ;;
+silent)
+  boot "$DIR/board.log"
+  cell cell-node-fault.scn --sensor-silent-after 1.0
+  wait_cell
+  grep "^sim cell:" "$DIR/cell.log" || true
+  [ "$(kv reached_force)" = 1 ] || fail "FORCE not reached before the silence"
+  grep -q "sensor silent from" "$DIR/cell.log" || fail "the sensor was never silenced"
+  [ "$(kv final_latched)" = 101 ] || fail "latched fault $(kv final_latched) (TPDO2), want 101"
+  awk -F, 'NR>1 && $18==101 {f=1} END {exit !f}' "$DIR/out/trace-dual-sg.csv" || fail "no EMCY with fault 101 seen by the PLC"
+  grep -q "sim cell: state 4 " "$DIR/cell.log" || fail "no FAULT state"
+  t_silent=$(sed -n 's/.*sensor silent from t=\([0-9.]*\) s.*/\1/p' "$DIR/cell.log")
+  t_101=$(sed -n 's/.*EMCY fault 101 at t=\([0-9.]*\) s.*/\1/p' "$DIR/cell.log" | head -1)
+  [ -n "$t_101" ] || fail "no EMCY 101 seen by the PLC"
+  gap_fault=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
+  gap_end=$(sed -n 's/.*sim cell: robot stopped .*, \(-\{0,1\}[0-9.]*\) mm above the belt.*/\1/p' "$DIR/cell.log" | tail -1)
+  # 101's reaction is Retract: in FAULT the cell backs off (a blind sensor never reports clear, so
+  # to the edge of the correction envelope, then <Stop>; firmware/app/cell_loop_test.cpp).
+  retract_log=$(grep "cell-node: t_ms .* state 4 " "$DIR/board.log" | tail -1 | sed -n 's/.*\(retracting [01] total_um [-0-9,]* flags [0-9]*\).*/\1/p')
+  echo "measured: sensor silent at t=${t_silent} s, EMCY 101 at t=${t_101} s, TPDO2 latched 101, state FAULT (fault retract);"
+  echo "          robot ${gap_fault} mm above the belt at FAULT, ${gap_end} mm when it stopped ($(kv robot_stop)); board: ${retract_log}"
+  [ -n "$gap_end" ] || fail "no final robot position"
+  awk -v g="$gap_end" -v f="$gap_fault" 'BEGIN {exit !(g > 0 && g > f + 1)}' || fail "the robot did not back off the belt (${gap_fault} -> ${gap_end} mm)"
+  grep "cell-node:" "$DIR/board.log" | tail -2
+  ;;
+faults)
+  # The scripted fault sequence on one boot of the board; each run starts from IDLE (the PLC
+  # resets what is latched), reaches FORCE, then the fault is injected 1 s (2 s) later.
+  boot "$DIR/board.log"
+  row() { printf '| %-40s | %-28s | %s |\n' "$1" "$2" "$3" >>"$DIR/table.md"; }
+  # A FAULT before the injection is the emulator's, not the scenario's (a loaded host stalls the
+  # tunnel for 0.5 s now and then: 101): printed, and that run is done once more.
+  premature() { awk '/ from t=/ {exit 1} /sim cell: state 4 / {exit 0} END {exit 1}' "$DIR/cell.log"; }
+  run_fault() {
+    run_fault_once "$@"
+    if premature; then
+      echo "  [$1] FAULT (latched $FAULT_CODE) before the injection: an emulator stall; run again"
+      run_fault_once "$@"
+      premature && fail "$1: FAULT before the injection twice"
+    fi
+  }
+  run_fault_once() {  # run_fault_once KIND AFTER: the host cell with that fault; fills FAULT_CODE, STATES, GAP_END
+    : >"$DIR/cell.log"
+    cell cell-node-fault.scn --fault-after "$2" "$1"
+    if [ "$1" = rsi-loss ]; then  # a refused write while correcting, before the robot goes
+      for _ in $(seq 450); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
+      sleep 0.5
+      REFUSED=$(param unlock then set cell.cycle_us 4000 2>&1) && REFUSED="accepted?! $REFUSED"
+      STATE_AFTER_WRITE=$(param get cell.cycle_us 2>&1)
+    fi
+    wait_cell
+    cp "$DIR/cell.log" "$DIR/cell-$1.log"
+    [ "$(kv reached_force)" = 1 ] || fail "$1: FORCE not reached"
+    FAULT_CODE=$(kv final_latched)
+    STATES=$(sed -n 's/^sim cell: state \([0-9]\) at.*/\1/p' "$DIR/cell.log" | tr '\n' ' ' | sed 's/ $//')
+    GAP_END=$(sed -n 's/.*sim cell: robot stopped .*, \(-\{0,1\}[0-9.]*\) mm above the belt.*/\1/p' "$DIR/cell.log" | tail -1)
+    GAP_FAULT=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
+    grep "^sim cell: \(state\|EMCY\|sensor\|saturate\|rsi-loss\|robot\)" "$DIR/cell.log" |
+      awk '/EMCY fault/ { if (seen[$4]++) next } { print }' | sed "s/^/  [$1] /"  # each EMCY code once
+  }
+  : >"$DIR/table.md"
+  row "scripted fault" "fault (TPDO2 latched, EMCY)" "reaction seen by the PLC / the robot"
+  row "---" "---" "---"
+  run_fault sensor-silent 1.0
+  [ "$FAULT_CODE" = 101 ] || fail "sensor silent: latched $FAULT_CODE, want 101"
+  awk -v g="$GAP_END" -v f="$GAP_FAULT" 'BEGIN {exit !(g > f + 1 && g > 0)}' || fail "sensor silent: no retract ($GAP_FAULT -> $GAP_END mm)"
+  row "sensor silent (ATI stops answering)" "101 sensor_timeout" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
+  run_fault saturate 1.0
+  [ "$FAULT_CODE" = 103 ] || fail "saturation: latched $FAULT_CODE, want 103"
+  awk -v g="$GAP_END" -v f="$GAP_FAULT" 'BEGIN {exit !(g > f + 1 && g > 0)}' || fail "saturation: no retract ($GAP_FAULT -> $GAP_END mm)"
+  row "ATI saturation (gage 2 at +32767)" "103 gage_saturated" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
+  run_fault rsi-loss 2.0
+  grep -q "0x08000022" <<<"$REFUSED" || fail "the non-live write while correcting was not refused with 0x08000022: $REFUSED"
+  [ "$STATE_AFTER_WRITE" = "cell.cycle_us = 12000 us" ] || fail "after the refused write: $STATE_AFTER_WRITE"
+  [ "$FAULT_CODE" = 206 ] || fail "RSI loss: latched $FAULT_CODE, want 206"
+  row "RSI loss (robot stops sending in FORCE)" "206 rsi_packets_missing" "states $STATES; hold (no motion without the robot)"
+  row "refused write (cell.cycle_us in FORCE)" "SDO abort 0x08000022, no fault" "write refused while correcting, $STATE_AFTER_WRITE kept, the cell stayed in FORCE"
+  row "CAN bus-off" "n/a on the tunnel" "CanTunnelPort::status() is always ErrorActive: a dead tunnel shows as 101 (row 1)"
+  echo "--- the scripted fault sequence on the emulated MCU (cell_node.elf, emulated: QEMU TCG):"
+  cat "$DIR/table.md"
+  ;;
+*) echo "run-cell-node: unknown mode $MODE"; exit 2 ;;
+esac
+echo "run-cell-node: $MODE: PASS"
