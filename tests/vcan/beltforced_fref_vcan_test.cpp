@@ -88,9 +88,8 @@ TEST_GROUP(BeltforcedFRef) {
 
 namespace {
 struct FRefRun {
-  bool judged = false;     // the robot ran past the write long enough to judge its effect
-  bool disturbed = false;  // this test's own robot loop slipped (> 1 % of its cycles 2 cycles late)
-  std::string why;         // when not judged: what stopped it
+  bool judged = false;  // the robot ran past the write long enough to judge its effect
+  std::string why;      // when not: what stopped it
 };
 
 // One run: beltforced with the robot, the spring sensor and a PLC; false in `judged` when the
@@ -149,7 +148,7 @@ FRefRun run_fref(const std::string& ifname) {
   // Time is the robot's: one 4 ms cycle per packet the cell stepped (a slow VM stretches the wall
   // clock, not the cell's progress).
   const double kWriteAt = 3.0, kEnd = 6.5;
-  int cycles = 0, slips = 0;
+  int cycles = 0;
   auto now_s = [&] { return cycles * 0.004; };
   while (now_s() < kEnd && robot.running()) {
     ++cycles;
@@ -195,10 +194,8 @@ FRefRun run_fref(const std::string& ifname) {
         write_abort = f.data[0] == 0x60 ? 0u : static_cast<std::uint32_t>(f.data[4] | (f.data[5] << 8) | (f.data[6] << 16) |
                                                                          (static_cast<std::uint32_t>(f.data[7]) << 24));
     }
-    if (std::chrono::steady_clock::now() > cycle_start + std::chrono::milliseconds(8)) ++slips;
     std::this_thread::sleep_until(cycle_start + std::chrono::milliseconds(4));
   }
-  out.disturbed = slips > cycles / 100;
   auto mean = [&](double a, double b) {
     double s = 0;
     int n = 0;
@@ -220,8 +217,7 @@ FRefRun run_fref(const std::string& ifname) {
   std::printf("  daemon: %s\n", latched.c_str());
   std::remove(path.c_str());
   if (now_s() < kEnd) {  // the robot stopped before the end: no verdict on the write
-    out.why = std::string("the robot stopped at ") + std::to_string(now_s()) + " s of " + std::to_string(kEnd) + " s, " +
-              std::to_string(slips) + " of " + std::to_string(cycles) + " robot cycles slipped (" +
+    out.why = std::string("the robot stopped at ") + std::to_string(now_s()) + " s of " + std::to_string(kEnd) + " s (" +
               emu::to_string(robot.summary().stop) + "); " + latched + "\n  daemon log:\n" + log;
     return out;
   }
@@ -234,23 +230,15 @@ FRefRun run_fref(const std::string& ifname) {
 }  // namespace
 
 // A write of 0x2200 (cell.f_ref_n) from 15 to 20 N mid-FORCE moves beltforced's force (TPDO1).
-// A run whose robot stopped before the write could be judged is repeated, up to 3 times. On a
-// loaded emulator the sensor emulator (a thread of this test) starves and beltforced rightly
-// latches 101 before the write: when this test's own robot loop slipped in every such run, the
-// emulator was too slow for a verdict and the test says so; otherwise 3 unjudged runs fail.
+// A run whose robot stopped before the write could be judged (on a loaded emulator the approach
+// can fail first) is repeated, up to 3 times; 3 such runs fail with what stopped the robot.
 TEST(BeltforcedFRef, SdoWriteOfFRefMidForceMovesTheForceTo20N) {
   std::string why;
-  bool all_disturbed = true;
   for (int n = 1; n <= 3; ++n) {
     const FRefRun r = run_fref(ifname);
     if (r.judged) return;
-    all_disturbed = all_disturbed && r.disturbed;
-    std::printf("\n  F_ref run %d not judged%s: %s\n", n, r.disturbed ? " (the emulator was too slow)" : "", r.why.c_str());
+    std::printf("\n  F_ref run %d not judged: %s\n", n, r.why.c_str());
     why += r.why + "\n";
-  }
-  if (all_disturbed) {
-    std::printf("  NOT ASSERTED: the F_ref write (3 runs on a too slow emulator)\n");
-    return;
   }
   FAIL(("3 runs ended before the F_ref write could be judged:\n" + why).c_str());
 }
