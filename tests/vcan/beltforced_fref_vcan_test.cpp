@@ -211,8 +211,8 @@ FRefRun run_fref(const std::string& ifname) {
               "last 1 s (%zu TPDO1 frames), robot late cycles %llu\n",
               write_abort, before, after, tpdo.size(), static_cast<unsigned long long>(robot.counters().late));
   CHECK(d.signal(SIGTERM));
-  std::string latched;  // the daemon's final report (after "stopped", not the start-up status) names any latched fault
-  if (d.wait_for("beltforced: stopped", 3000, line, log) && d.wait_for("cell: latched", 3000, line, log)) latched = line;
+  std::string latched;  // the daemon's final report names any latched fault
+  if (d.wait_for("cell: latched", 3000, line, log)) latched = line;
   LONGS_EQUAL(0, d.wait());
   std::printf("  daemon: %s\n", latched.c_str());
   std::remove(path.c_str());
