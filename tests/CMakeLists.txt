@@ -32,9 +32,10 @@ if(BF_VCAN_TESTS)
   add_executable(vcan_tests ${CMAKE_CURRENT_SOURCE_DIR}/cpputest_main.cpp ${BF_VCAN_TESTS})
   target_link_libraries(vcan_tests PRIVATE bf_host PkgConfig::CPPUTEST)
   target_compile_definitions(vcan_tests PRIVATE BF_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
-                                                BF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                                                BF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BF_TEST_LOCK_MEMORY=1)
   bf_host_flags(vcan_tests)
-  add_test(NAME vcan_tests COMMAND vcan_tests -c)
+  # -v: each test's name as it starts (the VM step streams it: a hang names its test)
+  add_test(NAME vcan_tests COMMAND vcan_tests -c -v)
   set_tests_properties(vcan_tests PROPERTIES LABELS "vcan")
 endif()
 

@@ -16,9 +16,9 @@
 #   silent  the sensor emulator stops answering 1 s after FORCE: fault 101 latched (TPDO2, EMCY),
 #           the state machine goes to FAULT with its fault retract: the robot backs off the belt
 #           (more than 1 mm, out of contact) before the cell sends <Stop> at the envelope's edge
-#   faults  the scripted fault sequence on one boot, printed as a table: sensor silent (101,
-#           retract), ATI saturation (103, retract), a non-live write while correcting (abort
-#           0x08000022), RSI loss (206, hold); CAN bus-off is not possible on the tunnel
+#   faults  the scripted fault sequence of docs/fault-sequence.md on one boot (sensor silent, CAN
+#           bus-off as the bridge reports it, ATI saturation, RSI loss, a refused write), each row
+#           compared with the docs' table and printed
 #   run-cell-node.sh CELL_NODE_ELF BELTFORCE_BIN MODE
 # Exit: 0 pass, 1 fail, 77 skipped. One QEMU at a time; every wait bounded; the processes started
 # here are stopped by their PIDs on exit. Figures are emulated (TCG on a shared host).
@@ -158,59 +158,38 @@ silent)
   grep "cell-node:" "$DIR/board.log" | tail -2
   ;;
 faults)
-  # The scripted fault sequence on one boot of the board; each run starts from IDLE (the PLC
-  # resets what is latched), reaches FORCE, then the fault is injected 1 s (2 s) later.
+  # The scripted fault sequence of docs/fault-sequence.md on one boot of the board: one pass per
+  # step, the fault injected 1 s after FORCE by `sim cell --fault-after 1.0 KIND`, which reports
+  # the row as the PLC and the robot saw it (fault_* in realtime.txt); each row must equal the
+  # docs' (the specification). Each pass starts from IDLE (the PLC resets what is latched).
+  SPEC=$HERE/../../docs/fault-sequence.md
+  spec() {  # spec STEP COLUMN (3 = fault, 4 = reaction) of the first table
+    awk -F'|' -v s="$1" -v c="$2" 'function t(x) { gsub(/^ +| +$/, "", x); return x }
+      /^\| step \|/ { on = 1; next } on && !/^\|/ { exit } on && t($2) == s { print t($(c + 1)); exit }' "$SPEC"
+  }
   boot "$DIR/board.log"
-  row() { printf '| %-40s | %-28s | %s |\n' "$1" "$2" "$3" >>"$DIR/table.md"; }
-  # A FAULT before the injection is the emulator's, not the scenario's (a loaded host stalls the
-  # tunnel for 0.5 s now and then: 101): printed, and that run is done once more.
-  premature() { awk '/ from t=/ {exit 1} /sim cell: state 4 / {exit 0} END {exit 1}' "$DIR/cell.log"; }
-  run_fault() {
-    run_fault_once "$@"
-    if premature; then
-      echo "  [$1] FAULT (latched $FAULT_CODE) before the injection: an emulator stall; run again"
-      run_fault_once "$@"
-      premature && fail "$1: FAULT before the injection twice"
-    fi
-  }
-  run_fault_once() {  # run_fault_once KIND AFTER: the host cell with that fault; fills FAULT_CODE, STATES, GAP_END
-    : >"$DIR/cell.log"
-    cell cell-node-fault.scn --fault-after "$2" "$1"
-    if [ "$1" = rsi-loss ]; then  # a refused write while correcting, before the robot goes
-      for _ in $(seq 450); do grep -q "FORCE at" "$DIR/cell.log" && break; kill -0 "$CPID" 2>/dev/null || break; sleep 0.1; done
-      sleep 0.5
-      REFUSED=$(param unlock then set cell.cycle_us 4000 2>&1) && REFUSED="accepted?! $REFUSED"
-      STATE_AFTER_WRITE=$(param get cell.cycle_us 2>&1)
-    fi
-    wait_cell
-    cp "$DIR/cell.log" "$DIR/cell-$1.log"
-    [ "$(kv reached_force)" = 1 ] || fail "$1: FORCE not reached"
-    FAULT_CODE=$(kv final_latched)
-    STATES=$(sed -n 's/^sim cell: state \([0-9]\) at.*/\1/p' "$DIR/cell.log" | tr '\n' ' ' | sed 's/ $//')
-    GAP_END=$(sed -n 's/.*sim cell: robot stopped .*, \(-\{0,1\}[0-9.]*\) mm above the belt.*/\1/p' "$DIR/cell.log" | tail -1)
-    GAP_FAULT=$(sed -n 's/.*sim cell: state 4 .* robot \(-\{0,1\}[0-9.]*\) mm above.*/\1/p' "$DIR/cell.log" | tail -1)
-    grep "^sim cell: \(state\|EMCY\|sensor\|saturate\|rsi-loss\|robot\)" "$DIR/cell.log" |
-      awk '/EMCY fault/ { if (seen[$4]++) next } { print }' | sed "s/^/  [$1] /"  # each EMCY code once
-  }
   : >"$DIR/table.md"
-  row "scripted fault" "fault (TPDO2 latched, EMCY)" "reaction seen by the PLC / the robot"
-  row "---" "---" "---"
-  run_fault sensor-silent 1.0
-  [ "$FAULT_CODE" = 101 ] || fail "sensor silent: latched $FAULT_CODE, want 101"
-  awk -v g="$GAP_END" -v f="$GAP_FAULT" 'BEGIN {exit !(g > f + 1 && g > 0)}' || fail "sensor silent: no retract ($GAP_FAULT -> $GAP_END mm)"
-  row "sensor silent (ATI stops answering)" "101 sensor_timeout" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
-  run_fault saturate 1.0
-  [ "$FAULT_CODE" = 103 ] || fail "saturation: latched $FAULT_CODE, want 103"
-  awk -v g="$GAP_END" -v f="$GAP_FAULT" 'BEGIN {exit !(g > f + 1 && g > 0)}' || fail "saturation: no retract ($GAP_FAULT -> $GAP_END mm)"
-  row "ATI saturation (gage 2 at +32767)" "103 gage_saturated" "states $STATES; fault retract: robot ${GAP_FAULT} -> ${GAP_END} mm above the belt, then <Stop>"
-  run_fault rsi-loss 2.0
-  grep -q "0x08000022" <<<"$REFUSED" || fail "the non-live write while correcting was not refused with 0x08000022: $REFUSED"
-  [ "$STATE_AFTER_WRITE" = "cell.cycle_us = 12000 us" ] || fail "after the refused write: $STATE_AFTER_WRITE"
-  [ "$FAULT_CODE" = 206 ] || fail "RSI loss: latched $FAULT_CODE, want 206"
-  row "RSI loss (robot stops sending in FORCE)" "206 rsi_packets_missing" "states $STATES; hold (no motion without the robot)"
-  row "refused write (cell.cycle_us in FORCE)" "SDO abort 0x08000022, no fault" "write refused while correcting, $STATE_AFTER_WRITE kept, the cell stayed in FORCE"
-  row "CAN bus-off" "n/a on the tunnel" "CanTunnelPort::status() is always ErrorActive: a dead tunnel shows as 101 (row 1)"
-  echo "--- the scripted fault sequence on the emulated MCU (cell_node.elf, emulated: QEMU TCG):"
+  printf '| step | fault | reaction |\n|---|---|---|\n' >>"$DIR/table.md"
+  for kind in sensor-silent can-bus-off saturate rsi-loss refused-write; do
+    for attempt in 1 2 3; do
+      : >"$DIR/cell.log"
+      cell cell-node-fault.scn --fault-after 1.0 "$kind"
+      wait_cell
+      cp "$DIR/cell.log" "$DIR/cell-$kind.log"
+      grep "^sim cell: \(state\|sensor\|saturate\|rsi-loss\|can-bus-off\|refused-write\|robot\|fault\)" "$DIR/cell.log" | sed "s/^/  [$kind] /"
+      [ -n "$(kv fault_step)" ] && break
+      # A FAULT before the injection is the emulator's (a loaded host stalls the tunnel now and then)
+      echo "  [$kind] pass $attempt: no step reported (FAULT before the injection?): again"
+    done
+    step=$(kv fault_step); seen=$(kv fault_seen); react=$(kv fault_reaction)
+    [ -n "$step" ] || fail "$kind: 3 passes without the step"
+    printf '| %s | %s | %s |\n' "$step" "$seen" "$react" >>"$DIR/table.md"
+    want_f=$(spec "$step" 3); want_r=$(spec "$step" 4)
+    [ -n "$want_f" ] || fail "docs/fault-sequence.md has no row '$step'"
+    [ "$seen" = "$want_f" ] || fail "$step: fault '$seen', the docs say '$want_f'"
+    [ "$react" = "$want_r" ] || fail "$step: reaction '$react', the docs say '$want_r'"
+  done
+  echo "--- the scripted fault sequence on the emulated MCU (cell_node.elf, emulated: QEMU TCG), as docs/fault-sequence.md:"
   cat "$DIR/table.md"
   ;;
 *) echo "run-cell-node: unknown mode $MODE"; exit 2 ;;

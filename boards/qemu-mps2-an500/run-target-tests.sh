@@ -20,7 +20,7 @@
 #                         --no-spawn` (robot + ATI emulator + PLC): FORCE on CAN commands, F_ref 15 -> 20 N
 #        cell_node_save   save (0x1010), QEMU restarted on the same flash file, read back
 #        cell_node_silent the sensor stops answering: fault 101, FAULT with the fault retract
-#        cell_node_faults the scripted fault sequence (101, 103, 206, a refused write), printed
+#        cell_node_faults the scripted fault sequence of docs/fault-sequence.md, checked row by row
 #   5. when a host beltforce CLI exists (BF_BELTFORCE, or build/host/bin/beltforce): the RSI path on
 #      the target ISA, run-rsi-lan9118.sh (robot emulator <-> rsi_node.elf over QEMU's LAN9118).
 #      Real time under TCG on a shared machine gives late replies, so its verdict is printed but

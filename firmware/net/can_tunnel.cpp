@@ -17,7 +17,7 @@ std::size_t encode(const Header& h, std::span<const hal::CanFrame> frames, std::
     if (f.dlc > 8 || !id_ok(f.id, f.extended)) return 0;
   std::uint8_t* p = out.data();
   p[0] = kVersion;
-  p[1] = static_cast<std::uint8_t>(h.flags & kFlagSessionStart);
+  p[1] = static_cast<std::uint8_t>(h.flags & (kFlagSessionStart | kBusStateMask));
   p[2] = static_cast<std::uint8_t>(h.seq >> 8);
   p[3] = static_cast<std::uint8_t>(h.seq);
   p[4] = static_cast<std::uint8_t>(frames.size());
@@ -40,7 +40,7 @@ std::size_t encode(const Header& h, std::span<const hal::CanFrame> frames, std::
 Malformed decode(std::span<const std::uint8_t> in, Header& h, std::span<hal::CanFrame> out) {
   if (in.size() < kHeader) return Malformed::TooShort;
   if (in[0] != kVersion) return Malformed::Version;
-  if ((in[1] & ~kFlagSessionStart) != 0) return Malformed::Flags;
+  if ((in[1] & ~(kFlagSessionStart | kBusStateMask)) != 0) return Malformed::Flags;
   const std::size_t n = in[4];
   if (n > kMaxFrames || n > out.size()) return Malformed::Count;
   if (in.size() != kHeader + kFrameBytes * n) return Malformed::Length;

@@ -6,7 +6,11 @@
 //   offset 0  u8   version          1
 //   offset 1  u8   flags            bit 0 = SessionStart (the sender's first datagram since it
 //                                   started: the receiver takes its sequence as the new origin);
-//                                   bits 1..7 reserved, 0
+//                                   bits 1..2 = bus state (BusState below): from the bridge, the
+//                                   state of the bus it emulates, as a controller reports it; from
+//                                   a client, a request to put the bus in that state (a test's
+//                                   fault injection); 0 = not reported;
+//                                   bits 3..7 reserved, 0
 //   offset 2  u16  sequence         +1 per datagram per sender (wraps); counts lost datagrams
 //   offset 4  u8   count N          0..kMaxFrames; 0 = keep-alive (tells the receiver who we are)
 //   offset 5  N x 13 bytes, per frame:
@@ -29,6 +33,14 @@ namespace bf::net::cantunnel {
 
 inline constexpr std::uint8_t kVersion = 1;
 inline constexpr std::uint8_t kFlagSessionStart = 0x01;
+inline constexpr std::uint8_t kBusStateShift = 1, kBusStateMask = 0x06;
+
+// The bus state field of the flags (bits 1..2).
+enum class BusState : std::uint8_t { NotReported = 0, ErrorActive = 1, ErrorPassive = 2, BusOff = 3 };
+constexpr BusState bus_state_of(std::uint8_t flags) { return static_cast<BusState>((flags & kBusStateMask) >> kBusStateShift); }
+constexpr std::uint8_t with_bus_state(std::uint8_t flags, BusState s) {
+  return static_cast<std::uint8_t>((flags & ~kBusStateMask) | (static_cast<std::uint8_t>(s) << kBusStateShift));
+}
 inline constexpr std::size_t kHeader = 5, kFrameBytes = 13, kMaxFrames = 16;
 inline constexpr std::size_t kMaxDatagram = kHeader + kFrameBytes * kMaxFrames;  // 213
 

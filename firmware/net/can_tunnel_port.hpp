@@ -11,11 +11,15 @@
 //   receive(f)       the oldest frame of the receive ring; an empty ring first drains up to
 //                    kDrainBudget datagrams from the link. Never blocks.
 //   set_filters(f)   applied when frames enter the ring (rejected frames counted, never queued).
-//   status()         state ErrorActive: the tunnel has no bus to go bus-off or passive on; a lost
-//                    or silent tunnel is visible in counters() (lost, rx_datagrams), not as a bus
-//                    state, so the runtime's sensor/heartbeat timeouts judge it as they would a
-//                    silent bus. rx_overflows = frames lost to a full ring (the controller-FIFO
-//                    overflow of a real port); error_frames = malformed datagrams received.
+//   status()         state: the bus state the bridge last reported (the flags' bus state field;
+//                    ErrorActive until it reports one), as a controller reports its own; entering
+//                    bus-off counts bus_off_count. A lost or silent tunnel is visible in counters()
+//                    (lost, rx_datagrams), not as a bus state, so the runtime's sensor/heartbeat
+//                    timeouts judge it as they would a silent bus. rx_overflows = frames lost to a
+//                    full ring (the controller-FIFO overflow of a real port); error_frames =
+//                    malformed datagrams received.
+//   request_bus_state(s)  a client's request to the bridge to put the bus in state s (fault
+//                    injection in tests): carried by this and every later datagram we send.
 // Peer: with learn_peer the peer is whoever sent the latest valid datagram (the board answers
 // the host bridge through QEMU's port forward, whose address it cannot know in advance); without
 // it only `peer` is heard and datagrams from others are dropped (counted).
@@ -81,9 +85,16 @@ class CanTunnelPort {
 
   hal::CanStatus status() const {
     hal::CanStatus s;
+    s.state = bus_;
+    s.bus_off_count = bus_off_count_;
     s.rx_overflows = c_.ring_full;
     s.error_frames = c_.malformed;
     return s;
+  }
+
+  hal::IoResult request_bus_state(cantunnel::BusState s) {
+    tx_bus_state_ = s;
+    return keepalive();
   }
 
   // Drains the link into the ring (also done by receive() when the ring is empty); a caller with
@@ -125,6 +136,13 @@ class CanTunnelPort {
     }
     if (seq_.check(h) == cantunnel::SeqTracker::Verdict::Stale) return;
     ++c_.rx_datagrams;
+    if (const cantunnel::BusState b = cantunnel::bus_state_of(h.flags); b != cantunnel::BusState::NotReported) {
+      const hal::CanBusState now = b == cantunnel::BusState::BusOff         ? hal::CanBusState::BusOff
+                                   : b == cantunnel::BusState::ErrorPassive ? hal::CanBusState::ErrorPassive
+                                                                            : hal::CanBusState::ErrorActive;
+      if (now == hal::CanBusState::BusOff && bus_ != hal::CanBusState::BusOff) ++bus_off_count_;
+      bus_ = now;
+    }
     if (h.count == 0) ++c_.rx_keepalives;
     for (std::size_t k = 0; k < h.count; ++k) {
       const hal::CanFrame& f = frames_[k];
@@ -149,7 +167,7 @@ class CanTunnelPort {
     }
     cantunnel::Header h;
     h.seq = tx_seq_;
-    h.flags = tx_seq_ == 0 && !wrapped_ ? cantunnel::kFlagSessionStart : std::uint8_t{0};
+    h.flags = cantunnel::with_bus_state(tx_seq_ == 0 && !wrapped_ ? cantunnel::kFlagSessionStart : std::uint8_t{0}, tx_bus_state_);
     const std::size_t n = cantunnel::encode(h, frames, out_);
     if (n == 0) {
       ++c_.tx_errors;
@@ -179,6 +197,9 @@ class CanTunnelPort {
   std::array<std::uint8_t, cantunnel::kMaxDatagram> buf_{}, out_{};
   std::uint16_t tx_seq_ = 0;
   bool wrapped_ = false;
+  hal::CanBusState bus_ = hal::CanBusState::ErrorActive;
+  std::uint32_t bus_off_count_ = 0;
+  cantunnel::BusState tx_bus_state_ = cantunnel::BusState::NotReported;
 };
 
 }  // namespace bf::net

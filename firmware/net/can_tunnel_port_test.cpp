@@ -221,3 +221,35 @@ TEST(CanTunnelPort, LinkRefusalAndUnencodableFramesAreErrors) {
   CHECK(hal::IoResult::Ok == port.send(frame(0x100, 1)));
   LONGS_EQUAL(cantunnel::kFlagSessionStart, link.last_out.b[1]);  // refused sends did not use sequence 0
 }
+
+TEST(CanTunnelPort, BusStateIsTheOneTheBridgeReports) {
+  FakeLink link;
+  CanTunnelPort<FakeLink> port(link, CanTunnelConfig{});
+  auto push_state = [&](std::uint16_t seq, cantunnel::BusState b) {
+    const std::size_t n = cantunnel::encode(cantunnel::Header{cantunnel::with_bus_state(0, b), seq, 0}, {}, g_dg);
+    link.push(std::span<const std::uint8_t>(g_dg.data(), n), kHost);
+    port.drain();
+  };
+  CHECK(hal::CanBusState::ErrorActive == port.status().state);  // nothing reported yet
+  push_state(0, cantunnel::BusState::NotReported);
+  CHECK(hal::CanBusState::ErrorActive == port.status().state);
+  push_state(1, cantunnel::BusState::BusOff);
+  CHECK(hal::CanBusState::BusOff == port.status().state);
+  LONGS_EQUAL(1, port.status().bus_off_count);
+  push_state(2, cantunnel::BusState::NotReported);  // a datagram without a report keeps the state
+  CHECK(hal::CanBusState::BusOff == port.status().state);
+  push_state(3, cantunnel::BusState::BusOff);  // still off: one event
+  LONGS_EQUAL(1, port.status().bus_off_count);
+  push_state(4, cantunnel::BusState::ErrorActive);
+  CHECK(hal::CanBusState::ErrorActive == port.status().state);
+
+  // A client's request rides on this and every later datagram.
+  CHECK(hal::IoResult::Ok == port.request_bus_state(cantunnel::BusState::BusOff));
+  cantunnel::Header h;
+  std::array<hal::CanFrame, cantunnel::kMaxFrames> got{};
+  CHECK(cantunnel::Malformed::None == cantunnel::decode(std::span<const std::uint8_t>(link.last_out.b.data(), link.last_out.n), h, got));
+  CHECK(cantunnel::BusState::BusOff == cantunnel::bus_state_of(h.flags));
+  CHECK(hal::IoResult::Ok == port.send(frame(0x181, 1)));
+  CHECK(cantunnel::Malformed::None == cantunnel::decode(std::span<const std::uint8_t>(link.last_out.b.data(), link.last_out.n), h, got));
+  CHECK(cantunnel::BusState::BusOff == cantunnel::bus_state_of(h.flags));
+}

@@ -114,6 +114,9 @@ TEST(CanTunnel, EachMalformedKindIsRecognisedAndDeliversNothing) {
   g_buf[1] = 0x80;
   LONGS_EQUAL(static_cast<long>(Malformed::Flags), static_cast<long>(decode_n(n)));
   n = one_frame();
+  g_buf[1] = 0x08;  // the first reserved bit above the bus state field
+  LONGS_EQUAL(static_cast<long>(Malformed::Flags), static_cast<long>(decode_n(n)));
+  n = one_frame();
   g_buf[4] = kMaxFrames + 1;
   LONGS_EQUAL(static_cast<long>(Malformed::Count), static_cast<long>(decode_n(n)));
   n = one_frame();
@@ -172,4 +175,19 @@ TEST(CanTunnel, SequenceCountsGapsDropsLateAndDuplicateAndFollowsRestarts) {
   CHECK(w.check(Header{0, 0x0000, 0}) == SeqTracker::Verdict::Deliver);
   LONGS_EQUAL(0, w.lost);
   LONGS_EQUAL(0, w.restarts);
+}
+
+TEST(CanTunnel, BusStateFieldRoundTripsBesideSessionStart) {
+  for (const BusState b : {BusState::NotReported, BusState::ErrorActive, BusState::ErrorPassive, BusState::BusOff}) {
+    const std::uint8_t flags = with_bus_state(kFlagSessionStart, b);
+    const std::size_t n = encode(Header{flags, 7, 0}, {}, g_buf);
+    LONGS_EQUAL(kHeader, n);
+    LONGS_EQUAL(flags, g_buf[1]);  // bits 1..2 on the wire, as documented
+    Header h;
+    LONGS_EQUAL(static_cast<long>(Malformed::None), static_cast<long>(decode(std::span<const std::uint8_t>(g_buf.data(), n), h, g_out)));
+    LONGS_EQUAL(static_cast<long>(b), static_cast<long>(bus_state_of(h.flags)));
+    LONGS_EQUAL(kFlagSessionStart, h.flags & kFlagSessionStart);
+  }
+  LONGS_EQUAL(0x06, with_bus_state(0, BusState::BusOff));
+  LONGS_EQUAL(0x01, with_bus_state(with_bus_state(kFlagSessionStart, BusState::BusOff), BusState::NotReported));
 }

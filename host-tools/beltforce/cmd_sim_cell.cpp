@@ -47,8 +47,10 @@ const char* kUsage =
     "  --no-spawn        the device runs already (the emulated MCU): start nothing, configure it over SDO\n"
     "                    (each differing Config row written), send RSI to --target-rsi IPV4:PORT\n"
     "  --target-rsi EP   the running device's RSI address (with --no-spawn)\n"
-    "  --fault-after S KIND  S s after FORCE: sensor-silent (the ATI emulator stops answering), saturate\n"
-    "                    (gage 2 held at +32767) or rsi-loss (the robot stops sending); fault tests\n"
+    "  --fault-after S KIND  S s after FORCE: sensor-silent (the ATI emulator stops answering), can-bus-off\n"
+    "                    (the controller reports bus-off), saturate (gage 2 held at +32767), rsi-loss (the\n"
+    "                    robot stops sending) or refused-write (a not-live row written in FORCE); prints the\n"
+    "                    step as a row of docs/fault-sequence.md (and fault_* in realtime.txt)\n"
     "  --sensor-silent-after S  = --fault-after S sensor-silent\n"
     "  No CAN here (exit 3)? Run it in the VM of tests/vm (docs/vcan-vm.md):\n"
     "    tests/vm/vcan-run.sh -- build/host/bin/beltforce sim cell --realtime --can vcan0 --relaxed-limits \\\n"
@@ -102,8 +104,10 @@ int run_sim_cell(const bf::cli::Args& args) {
     else if (a == "--fault-after") {
       rt.fault_after_s = std::atof(next().c_str());
       rt.fault_kind = next();
-      if (rt.fault_kind != "sensor-silent" && rt.fault_kind != "saturate" && rt.fault_kind != "rsi-loss") {
-        std::fprintf(stderr, "beltforce sim cell: --fault-after S KIND: KIND is sensor-silent, saturate or rsi-loss\n");
+      bool known = false;
+      for (const auto& [k, name] : bf::cellsim::kFaultSteps) known = known || k == rt.fault_kind;
+      if (!known) {
+        std::fprintf(stderr, "beltforce sim cell: --fault-after S KIND: KIND is sensor-silent, can-bus-off, saturate, rsi-loss or refused-write\n");
         return 2;
       }
     }

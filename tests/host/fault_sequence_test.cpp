@@ -2,11 +2,9 @@
 // FORCE at 15 N on the virtual HAL (tests/host/runtime_rig.hpp), the fault and the reaction the
 // cell shows compared with the table in the docs, which is the specification (read from the file).
 #include <cstdio>
-#include <fstream>
-#include <map>
-#include <sstream>
 #include <string>
 
+#include "tests/common/fault_sequence_spec.hpp"
 #include "tests/host/runtime_rig.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -15,29 +13,6 @@ using namespace bf;
 using testrig::Rig;
 
 namespace {
-
-struct Expected {
-  std::string fault, reaction;
-};
-
-// step -> (fault, reaction) from the first table of docs/fault-sequence.md
-std::map<std::string, Expected> spec() {
-  std::map<std::string, Expected> m;
-  std::ifstream f(std::string(BF_SOURCE_DIR) + "/docs/fault-sequence.md");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("| ", 0) != 0 || line.find("---") != std::string::npos) continue;
-    std::vector<std::string> cols;
-    std::stringstream ss(line.substr(1));
-    std::string c;
-    while (std::getline(ss, c, '|')) {
-      const auto b = c.find_first_not_of(' '), e = c.find_last_not_of(' ');
-      cols.push_back(b == std::string::npos ? "" : c.substr(b, e - b + 1));
-    }
-    if (cols.size() >= 4 && cols[0] != "step" && cols[0] != "target") m.emplace(cols[0], Expected{cols[2], cols[3]});
-  }
-  return m;
-}
 
 std::string fault_text(Fault f) {
   const FaultInfo* i = fault_info(f);
@@ -58,7 +33,8 @@ std::string reaction(Rig& r, double z_at_fault) {
 }
 
 void check_step(const std::string& step, const std::string& fault, const std::string& react) {
-  const auto table = spec();  // read each time: a static would count as a leak in CppUTest
+  // read each time: a static would count as a leak in CppUTest
+  const auto table = testspec::fault_sequence_spec(std::string(BF_SOURCE_DIR) + "/docs/fault-sequence.md");
   const auto it = table.find(step);
   CHECK_TEXT(it != table.end(), ("docs/fault-sequence.md has no row '" + step + "'").c_str());
   std::printf("\n  | %s | %s | %s | (lockstep runtime)", step.c_str(), fault.c_str(), react.c_str());

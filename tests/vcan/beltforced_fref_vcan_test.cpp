@@ -3,13 +3,18 @@
 // PLC on the same bus starts the node and writes cell.f_ref_n (0x2200) = 20 N over SDO mid-FORCE,
 // and the force beltforced reports in TPDO1 moves to 20 N. (Before the runtime, the write was
 // acknowledged and ignored.) Limits widened for the emulated VM, as in beltforced_vcan_test.cpp.
+// Scheduling as in a cell, on one emulated CPU: the robot loop and the sensor (separate hardware)
+// at emu::kEmulatorFifoPriority, beltforced below them, all below the kernel's interrupt threads.
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -44,6 +49,9 @@ struct SpringSensor {
   SpringSensor(const std::string& ifname, const std::array<double, 6>& pose) {
     CHECK_TEXT(port.open(ifname), port.error().c_str());
     t = std::thread([this, pose] {
+      sched_param sp{};
+      sp.sched_priority = emu::kEmulatorFifoPriority;
+      (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // where permitted (root in the VM)
       emulators::AtiEmulatorConfig cfg;
       cfg.model_bus_timing = false;
       cfg.turnaround_ns = 0;
@@ -59,7 +67,7 @@ struct SpringSensor {
       const hal::MonotonicClock clock;
       pollfd pf{port.fd(), POLLIN, 0};
       while (!stop) {
-        poll(&pf, 1, 1);
+        poll(&pf, 1, 5);  // answers on arrival (turnaround 0): the timeout only checks `stop`
         emu.pump(port, clock.now_ns());
       }
     });
@@ -113,11 +121,14 @@ FRefRun run_fref(const std::string& ifname) {
   const std::string path = "/tmp/bf_vcan_fref_" + std::to_string(getpid()) + ".bin";
   {
     params::ParamSet p = params::default_param_set();
-    p.cell.force_max_age_us = 200'000;
-    p.cell.sensor_timeout_us = 500'000;
+    // a loaded TCG host stops the whole guest for tens to hundreds of ms at a time: 2 s of a silent
+    // sensor (40 requests of 50 ms) before fault 101, not the production 20 ms
+    p.cell.force_max_age_us = 500'000;
+    p.cell.sensor_timeout_us = 2'000'000;
+    p.cell.ati.lost_after = 40;
     p.cell.rsi_missing_limit_cycles = 100;
     p.cell.step_budget_us = 100'000;
-    p.cell.rsi_late_limit = 100000;
+    p.cell.rsi_late_limit = 60000;
     p.cell.contact_stiffness_n_per_mm = fx::q16::from_double(kStiffness);
     static std::array<std::uint8_t, params::kMaxRecord> rec{};
     const std::size_t n = params::encode_record(p, 1, rec);
@@ -126,7 +137,7 @@ FRefRun run_fref(const std::string& ifname) {
   }
   Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
            "127.0.0.1:" + std::to_string(port), "--watchdog", "none", "--param-file", path, "--sensor-timeout-ms", "50",
-           "--approach-on-start", "yes"});
+           "--approach-on-start", "yes", "--rt-priority", std::to_string(emu::kDeviceUnderTestFifoPriority)});
   std::string line, log;
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
   // the sensor's start-up must be done before the session starts the approach (a TCG VM is slow)
@@ -142,13 +153,25 @@ FRefRun run_fref(const std::string& ifname) {
   emu::RobotEmulator robot(rc);
   hal::UdpLink r;
   CHECK(r.open(hal::Endpoint{kLoopback, 0}));
+  struct RobotPriority {  // this thread is the robot for the run only
+    RobotPriority() {
+      sched_param sp{};
+      sp.sched_priority = emu::kEmulatorFifoPriority;
+      (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    }
+    ~RobotPriority() {
+      sched_param sp{};
+      (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+    }
+  };
+  std::optional<RobotPriority> robot_priority{std::in_place};
   std::vector<std::pair<double, double>> tpdo;  // (t s, force N)
   std::uint32_t write_abort = 0xFFFFFFFF;
   bool started = false, unlocked = false, written = false;
   // Time is the robot's: one 4 ms cycle per packet the cell stepped (a slow VM stretches the wall
   // clock, not the cell's progress).
   const double kWriteAt = 3.0, kEnd = 6.5;
-  int cycles = 0;
+  int cycles = 0, slow_replies = 0;
   auto now_s = [&] { return cycles * 0.004; };
   while (now_s() < kEnd && robot.running()) {
     ++cycles;
@@ -156,8 +179,14 @@ FRefRun run_fref(const std::string& ifname) {
     const std::string pkt = robot.next_packet();
     r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
               hal::Endpoint{kLoopback, port});
+    // The robot waits for the reply (up to 100 ms) instead of holding after 4 ms: on a loaded
+    // emulator beltforced, below the emulators, is sometimes slower than a cycle, and a robot that
+    // moved on without the correction would leave the cell's and the robot's positions apart
+    // (the cell then winds up to its correction limit, 302). Slow replies are counted and printed.
     pollfd pf{r.fd(), POLLIN, 0};
-    if (poll(&pf, 1, 4) > 0) {
+    const int ready = poll(&pf, 1, 100);
+    if (std::chrono::steady_clock::now() > cycle_start + std::chrono::milliseconds(4)) ++slow_replies;
+    if (ready > 0) {
       std::array<std::uint8_t, 2048> buf{};
       hal::Endpoint from{};
       for (std::int32_t n; (n = r.receive(buf, from)) > 0;)
@@ -196,6 +225,7 @@ FRefRun run_fref(const std::string& ifname) {
     }
     std::this_thread::sleep_until(cycle_start + std::chrono::milliseconds(4));
   }
+  robot_priority.reset();
   auto mean = [&](double a, double b) {
     double s = 0;
     int n = 0;
@@ -208,11 +238,11 @@ FRefRun run_fref(const std::string& ifname) {
   };
   const double before = mean(kWriteAt - 0.5, kWriteAt), after = mean(kEnd - 1.0, kEnd);
   std::printf("\n  beltforced F_ref write over vcan: abort 0x%08X, TPDO1 force %.2f N before (0.5 s), %.2f N over the "
-              "last 1 s (%zu TPDO1 frames), robot late cycles %llu\n",
-              write_abort, before, after, tpdo.size(), static_cast<unsigned long long>(robot.counters().late));
+              "last 1 s (%zu TPDO1 frames), robot late cycles %llu, replies slower than 4 ms %d of %d\n",
+              write_abort, before, after, tpdo.size(), static_cast<unsigned long long>(robot.counters().late), slow_replies, cycles);
   CHECK(d.signal(SIGTERM));
-  std::string latched;  // the daemon's final report names any latched fault
-  if (d.wait_for("cell: latched", 3000, line, log)) latched = line;
+  std::string latched;  // the daemon's final report (after "stopped", not the start-up status) names any latched fault
+  if (d.wait_for("beltforced: stopped", 3000, line, log) && d.wait_for("cell: latched", 3000, line, log)) latched = line;
   LONGS_EQUAL(0, d.wait());
   std::printf("  daemon: %s\n", latched.c_str());
   std::remove(path.c_str());

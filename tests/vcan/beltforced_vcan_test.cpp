@@ -41,9 +41,10 @@ struct SensorThread {
   explicit SensorThread(const std::string& ifname) {
     CHECK_TEXT(port.open(ifname), port.error().c_str());
     t = std::thread([this] {
-      // the sensor is separate hardware: keep it above the daemon where permitted (root in the VM)
+      // the sensor is separate hardware: above the daemon where permitted (root in the VM), below
+      // the interrupt threads (emu::kEmulatorFifoPriority says why)
       sched_param sp{};
-      sp.sched_priority = 90;
+      sp.sched_priority = emu::kEmulatorFifoPriority;
       pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
       emulators::AtiEmulatorConfig cfg;
       cfg.model_bus_timing = false;
@@ -119,7 +120,9 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
   const std::uint16_t port = free_udp_port();
   const std::string params = "/tmp/bf_vcan_params_" + std::to_string(getpid()) + ".bin";
   write_vm_params(params);
-  Child d(daemon_args(ifname, port, params, {"--approach-on-start", "yes"}));  // real-time set-up where permitted (root in the VM)
+  // real-time set-up where permitted (root in the VM), below the emulators
+  Child d(daemon_args(ifname, port, params,
+                      {"--approach-on-start", "yes", "--rt-priority", std::to_string(emu::kDeviceUnderTestFifoPriority)}));
   std::string line, log;
   CHECK_TEXT(d.wait_for("parameters from", 5000, line, log), log.c_str());  // our record was taken
   CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());

@@ -4,7 +4,7 @@
 // beltforced, the beltforce CLI).
 //
 // No wait without a bound: every Child has a deadline (well below the VM's timeout). A guard
-// thread at the top SCHED_FIFO priority (where permitted) enforces it even when the child's tree
+// thread at SCHED_FIFO 98 (where permitted; 99 is the VM step's vm_guard) enforces it even when the child's tree
 // hogs the CPU at a real-time priority (on a one-CPU PREEMPT_RT guest nothing below it would run,
 // the test's own timeouts included): on expiry it drops the tree to SCHED_OTHER, asks every
 // beltforced in it for its statistics (SIGUSR1), then kills the tree. The test then fails with
@@ -163,7 +163,7 @@ inline Child::Child(const std::vector<std::string>& argv, int deadline_ms) : arg
 
 inline void Child::guard(int deadline_ms) {
   sched_param sp{};
-  sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
+  sp.sched_priority = sched_get_priority_max(SCHED_FIFO) - 1;
   (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // not permitted on a desk: fine there
   // clock_nanosleep: a hard hrtimer for a SCHED_FIFO thread, so it fires under any real-time load
   timespec t{};

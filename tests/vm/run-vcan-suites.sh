@@ -23,12 +23,13 @@ cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_b
   { echo "run-vcan-suites: build failed" >&2; exit 1; }
 [ -x "$BUILD/bin/vcan_tests" ] || { echo "run-vcan-suites: $BUILD/bin/vcan_tests missing" >&2; exit 1; }
 
-# the guest script: identify the kernel, run the label, then the benchmarks (figures only, never gating):
+# the guest script: identify the kernel, run the label (-V: the tests' output streams to the console,
+# so a run that never ends shows the test it was in), then the benchmarks (figures only, never gating):
 # the vcan frame latency, and the RSI reply latency through beltforced next to a bare UDP echo
 # (issue 5; ${BF_RSI_PACKETS:-10000} packets per path and phase at 4 ms: about 40 s per phase, idle + loaded,
 # more when the emulated robot slips; BF_RSI_PACKETS=0 skips it)
 G=$BUILD/bin/vm_guard
-GUEST="echo \"guest: \$(uname -a)\"; $G 420 'vcan suites (ctest -L vcan)' -- ctest --test-dir $BUILD -L vcan --output-on-failure --timeout 400 || exit \$?; \
+GUEST="echo \"guest: \$(uname -a)\"; $G 600 'vcan suites (ctest -L vcan)' -- ctest --test-dir $BUILD -L vcan -V --timeout 580 || exit \$?; \
 if [ -x $BUILD/bin/vcan_latency_bench ]; then $G 90 vcan_latency_bench -- $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi; \
 if [ ${BF_RSI_PACKETS:-10000} -gt 0 ] && [ -x $BUILD/bin/rsi_latency ]; then \
   $G 300 rsi_latency -- $BUILD/bin/rsi_latency --beltforced $BUILD/bin/beltforced --can vcan0 --packets ${BF_RSI_PACKETS:-10000} || \
@@ -40,7 +41,7 @@ if ip link show vcan0 >/dev/null 2>&1; then
 else
   tests/vm/setup.sh "$FLAVOUR" || { echo "run-vcan-suites: VM set-up failed" >&2; exit 1; }
   t1=$(date +%s.%N)
-  VCANVM_FLAVOUR=$FLAVOUR VCANVM_TIMEOUT=${VCANVM_TIMEOUT:-900} tests/vm/vcan-run.sh -- sh -c "$GUEST"; rc=$?
+  VCANVM_FLAVOUR=$FLAVOUR VCANVM_TIMEOUT=${VCANVM_TIMEOUT:-1100} tests/vm/vcan-run.sh -- sh -c "$GUEST"; rc=$?
   t2=$(date +%s.%N)
   awk -v f="$FLAVOUR" -v a="$t0" -v b="$t1" -v c="$t2" -v rc="$rc" 'BEGIN {
     printf "run-vcan-suites: %s VM boot + tests + power-off %.1f s (set-up and build %.1f s), rc=%d\n", f, c - b, b - a, rc }'

@@ -35,6 +35,7 @@ keep_logs() {
   [ -s "$CTL/dmesg.txt" ] && cp "$CTL/dmesg.txt" "$LOGDIR/$STAMP.dmesg.txt"
   echo "vcan-run: guest console kept in $CONSOLE$([ -s "$LOGDIR/$STAMP.dmesg.txt" ] && echo ", guest dmesg in $LOGDIR/$STAMP.dmesg.txt")" >&2
 }
+# Line by line to the console file (sed -u; tr would hold the output of a hung guest in its buffer).
 # The pc machine, not microvm (microvm hung about 1 boot in 10). multidevs=remap: / spans devices.
 timeout -k 5 "${VCANVM_TIMEOUT:-300}" qemu-system-x86_64 -M pc -accel tcg -m "$MEM" -nographic -no-reboot -nic none \
   -kernel "$KERNEL" -initrd "$INITRD" \
@@ -43,7 +44,7 @@ timeout -k 5 "${VCANVM_TIMEOUT:-300}" qemu-system-x86_64 -M pc -accel tcg -m "$M
   -virtfs "local,path=/,mount_tag=hostroot,security_model=none,multidevs=remap,readonly=on" \
   -virtfs "local,path=$CTL,mount_tag=ctl,security_model=none,multidevs=remap" \
   -virtfs "local,path=$PWD,mount_tag=work,security_model=none,multidevs=remap" \
-  ${VCANVM_QEMU_EXTRA:-} < /dev/null 2>&1 | tr -d '\r' | sed -u -e 's/^.*Booting from ROM\.*//' -e '/SeaBIOS/d' -e '/^\s*$/d' |
+  ${VCANVM_QEMU_EXTRA:-} < /dev/null 2>&1 | sed -u -e 's/\r//g' -e 's/^.*Booting from ROM\.*//' -e '/SeaBIOS/d' -e '/^\s*$/d' |
   tee -a "$LOG" "$CONSOLE"
 qrc=${PIPESTATUS[0]}
 case $qrc in 124|137) echo "vcan-run: VM TIMEOUT after ${VCANVM_TIMEOUT:-300} s (hang?)" >&2; keep_logs 124; exit 124;; esac

@@ -5,9 +5,14 @@
 // hrtimer. At the deadline it prints what ran (the threads with the most CPU time, with their
 // scheduling), drops CMD's tree to SCHED_OTHER, asks every beltforced in it for its statistics
 // (SIGUSR1), then kills the tree and exits 124. Otherwise it exits with CMD's status.
+// Its own pages are locked in memory first: it lives on the 9p work mount, and a page fault at the
+// deadline would wait for the virtio interrupt thread that a real-time hog keeps from running.
+// For the same reason it demotes the tree before it prints (the serial console drains through an
+// interrupt thread too).
 #include <dirent.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -106,6 +111,7 @@ int main(int argc, char** argv) {
   }
   if (child < 0) return 2;
   setpgid(child, child);
+  (void)mlockall(MCL_CURRENT | MCL_FUTURE);  // where permitted (root in the VM)
   sched_param sp{};
   sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
   sched_setscheduler(0, SCHED_FIFO, &sp);  // where permitted (root in the VM)
@@ -115,13 +121,8 @@ int main(int argc, char** argv) {
     if (waitpid(child, &st, WNOHANG) == child) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     nap_ms(50);
   }
-  std::printf("\nvm_guard: '%s' did not finish within %.0f s: stopping it. Threads by CPU time (ticks of %ld/s):\n",
-              name.c_str(), limit, sysconf(_SC_CLK_TCK));
-  std::vector<Task> all = tasks();
+  std::vector<Task> all = tasks();  // before the demotion: the scheduling it ran with
   std::sort(all.begin(), all.end(), [](const Task& a, const Task& b) { return a.cpu_ticks > b.cpu_ticks; });
-  for (std::size_t i = 0; i < all.size() && i < 15; ++i)
-    std::printf("vm_guard:   %6d/%-6d %-16s state %c %s prio %d cpu %lu\n", all[i].pid, all[i].tid, all[i].comm.c_str(), all[i].state,
-                all[i].policy == SCHED_FIFO ? "FIFO" : all[i].policy == SCHED_RR ? "RR" : "other", all[i].prio, all[i].cpu_ticks);
   // the tree below the child
   std::vector<int> tree{child};
   for (std::size_t i = 0; i < tree.size(); ++i)
@@ -132,6 +133,11 @@ int main(int argc, char** argv) {
       sched_param other{};
       sched_setscheduler(k.tid, SCHED_OTHER, &other);
     }
+  std::printf("\nvm_guard: '%s' did not finish within %.0f s: stopping it. Threads by CPU time (ticks of %ld/s):\n",
+              name.c_str(), limit, sysconf(_SC_CLK_TCK));
+  for (std::size_t i = 0; i < all.size() && i < 15; ++i)
+    std::printf("vm_guard:   %6d/%-6d %-16s state %c %s prio %d cpu %lu\n", all[i].pid, all[i].tid, all[i].comm.c_str(), all[i].state,
+                all[i].policy == SCHED_FIFO ? "FIFO" : all[i].policy == SCHED_RR ? "RR" : "other", all[i].prio, all[i].cpu_ticks);
   for (const Task& k : all)
     if (k.pid == k.tid && k.comm == "beltforced" && std::find(tree.begin(), tree.end(), k.pid) != tree.end()) kill(k.pid, SIGUSR1);
   std::fflush(stdout);

@@ -67,6 +67,12 @@ void CanBridge::on_datagram(std::span<const std::uint8_t> d, const hal::Endpoint
   }
   st_.lost += src->rx_seq.lost - lost0;
   ++st_.rx_datagrams;
+  if (const ct::BusState b = ct::bus_state_of(h.flags); b != ct::BusState::NotReported && !src->fixed && b != bus_state_) {
+    bus_state_ = b;  // a client put the bus in this state: every member hears it from now on
+    ++st_.bus_state_changes;
+    for (auto& m : members_)
+      if (!(m.ep == from)) send_to(m, {});  // at once, not at the next keep-alive
+  }
   st_.rx_frames += h.count;
   if (h.count == 0) return;
   const hal::Endpoint src_ep = from;  // members_ may not move below, but keep the key, not the pointer
@@ -77,7 +83,7 @@ void CanBridge::on_datagram(std::span<const std::uint8_t> d, const hal::Endpoint
 void CanBridge::send_to(Member& m, std::span<const hal::CanFrame> frames) {
   ct::Header h;
   h.seq = m.tx_seq;
-  h.flags = m.started ? 0 : ct::kFlagSessionStart;
+  h.flags = ct::with_bus_state(m.started ? 0 : ct::kFlagSessionStart, bus_state_);
   std::array<std::uint8_t, ct::kMaxDatagram> out{};
   const std::size_t n = ct::encode(h, frames, out);
   if (n == 0) {
@@ -112,7 +118,7 @@ void CanBridge::housekeeping() {
       // yet) is not counted as a loss by the board.
       ct::Header h;
       h.seq = m.tx_seq;
-      h.flags = m.started ? 0 : ct::kFlagSessionStart;
+      h.flags = ct::with_bus_state(m.started ? 0 : ct::kFlagSessionStart, bus_state_);
       std::array<std::uint8_t, ct::kHeader> out{};
       if (ct::encode(h, {}, out) == ct::kHeader && link_.send_to(out, m.ep) == hal::IoResult::Ok) {
         m.started = true;

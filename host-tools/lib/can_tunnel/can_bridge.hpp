@@ -10,6 +10,9 @@
 // Malformed datagrams are counted and dropped and do not make their sender a member. Each
 // member's sequence is checked (lost/stale counted, stale dropped); towards each member the
 // bridge numbers its own datagrams.
+// Bus state: the bridge is the bus, so it reports the bus state (the flags' field) on every
+// datagram it sends once a client has set one (a client's datagram carrying a state: a test's
+// fault injection, e.g. `beltforce sim cell --fault-after S can-bus-off`); 0 until then.
 // Loss injection for tests: lose_every = N drops every Nth datagram towards the fixed peers after
 // taking its sequence number, as a lossy link would (0 = off).
 #pragma once
@@ -36,6 +39,7 @@ struct BridgeStats {
   std::uint64_t rx_datagrams = 0, rx_frames = 0, malformed = 0, stale = 0, lost = 0;
   std::uint64_t tx_datagrams = 0, tx_frames = 0, tx_errors = 0, injected_losses = 0;
   std::uint64_t clients_joined = 0, clients_expired = 0;
+  std::uint64_t bus_state_changes = 0;
 };
 
 class CanBridge {
@@ -47,6 +51,7 @@ class CanBridge {
   void run_once(int timeout_ms);
   const BridgeStats& stats() const { return st_; }
   std::size_t members() const { return members_.size(); }
+  net::cantunnel::BusState bus_state() const { return bus_state_; }
   std::string describe() const;
 
  private:
@@ -69,6 +74,7 @@ class CanBridge {
   std::vector<Member> members_;
   Clock::time_point last_keepalive_{};
   BridgeStats st_{};
+  net::cantunnel::BusState bus_state_ = net::cantunnel::BusState::NotReported;
   std::string error_;
 };
 

@@ -115,6 +115,39 @@ TEST(CanTunnelHost, BridgeIsABusOfItsMembers) {
   LONGS_EQUAL(3, br.members());
 }
 
+// A client's bus-state request (the fault test's "bus-off") reaches the board at once and stays.
+TEST(CanTunnelHost, BusOffSetByAClientIsReportedToTheBoard) {
+  hal::UdpLink board_link;
+  CHECK(board_link.open(hal::Endpoint{kLoopback, 0}));
+  net::CanTunnelPort<hal::UdpLink> board(board_link, net::CanTunnelConfig{});
+  BridgeOptions o;
+  o.peers.push_back(board_link.local());
+  o.keepalive_ms = 10000;  // no keep-alive in the way: the change itself must be announced
+  CanBridge br;
+  CHECK_TEXT(br.open(o), br.error().c_str());
+  UdpCanPort plc;
+  CHECK(plc.open(hal::Endpoint{kLoopback, br.local().port}));
+  for (int i = 0; i < 20 && !board.has_peer(); ++i) {
+    br.run_once(10);
+    board.drain();
+  }
+  CHECK(hal::CanBusState::ErrorActive == board.status().state);
+  CHECK(hal::IoResult::Ok == plc.report_bus_state(hal::CanBusState::BusOff));
+  for (int i = 0; i < 50 && board.status().state != hal::CanBusState::BusOff; ++i) {
+    br.run_once(5);
+    board.drain();
+  }
+  CHECK(hal::CanBusState::BusOff == board.status().state);
+  LONGS_EQUAL(1, board.status().bus_off_count);
+  LONGS_EQUAL(1, br.stats().bus_state_changes);
+  CHECK(net::cantunnel::BusState::BusOff == br.bus_state());
+  // frames still flow (the emulated controller's state is a report, not a cut cable)
+  CHECK(hal::IoResult::Ok == plc.send(frame(0x610, 1)));
+  hal::CanFrame f;
+  CHECK(wait_frame(br, board, f));
+  CHECK(hal::CanBusState::BusOff == board.status().state);
+}
+
 TEST(CanTunnelHost, InjectedLossReachesOnlyTheFixedPeerAndIsCountedThere) {
   hal::UdpLink board_link;
   CHECK(board_link.open(hal::Endpoint{kLoopback, 0}));

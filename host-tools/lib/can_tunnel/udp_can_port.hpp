@@ -37,6 +37,13 @@ class UdpCanPort {
   hal::IoResult receive(hal::CanFrame& f);
   hal::IoResult set_filters(std::span<const hal::CanFilter> filters) { return port_->set_filters(filters); }
   hal::CanStatus status() const { return port_->status(); }
+  // Asks the bridge to put the bus in this state (tests' fault injection; can_bridge.hpp).
+  hal::IoResult report_bus_state(hal::CanBusState s) {
+    using B = net::cantunnel::BusState;
+    return port_->request_bus_state(s == hal::CanBusState::BusOff         ? B::BusOff
+                                    : s == hal::CanBusState::ErrorPassive ? B::ErrorPassive
+                                                                          : B::ErrorActive);
+  }
   const net::CanTunnelCounters& counters() const { return port_->counters(); }
   const net::cantunnel::SeqTracker& sequence() const { return port_->sequence(); }
 

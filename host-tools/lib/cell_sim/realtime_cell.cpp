@@ -1,7 +1,12 @@
 #include "host-tools/lib/cell_sim/realtime_cell.hpp"
 
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
 #include <net/if.h>
 #include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -97,6 +102,61 @@ hal::CanFrame sdo_write_u8(std::uint8_t node, std::uint16_t index, std::uint8_t 
   return f;
 }
 
+hal::CanFrame sdo_write_u32(std::uint8_t node, std::uint16_t index, std::uint32_t v) {
+  hal::CanFrame f;
+  f.id = 0x600u + node;
+  f.dlc = 8;
+  f.data = {0x23, static_cast<std::uint8_t>(index & 0xFF), static_cast<std::uint8_t>(index >> 8), 0, static_cast<std::uint8_t>(v),
+            static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 24)};
+  return f;
+}
+
+hal::CanFrame sdo_upload(std::uint8_t node, std::uint16_t index) {
+  hal::CanFrame f;
+  f.id = 0x600u + node;
+  f.dlc = 8;
+  f.data = {0x40, static_cast<std::uint8_t>(index & 0xFF), static_cast<std::uint8_t>(index >> 8), 0, 0, 0, 0, 0};
+  return f;
+}
+
+// The frame a SocketCAN controller driver sends its sockets when the controller goes bus-off
+// (can_bus_off() in the kernel: CAN_ERR_FLAG | CAN_ERR_BUSOFF). On vcan every socket on the
+// interface receives what one writes, so the cell's socket sees the report a real controller gives.
+void inject_bus_off(const std::string& ifname) {
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) throw RealtimeError("can-bus-off: no CAN_RAW socket");
+  sockaddr_can a{};
+  a.can_family = AF_CAN;
+  a.can_ifindex = static_cast<int>(if_nametoindex(ifname.c_str()));
+  can_frame f{};
+  f.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+  f.can_dlc = CAN_ERR_DLC;
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && ::write(fd, &f, sizeof f) == static_cast<ssize_t>(sizeof f);
+  ::close(fd);
+  if (!ok) throw RealtimeError("can-bus-off: the error frame could not be written on " + ifname);
+}
+
+std::string_view step_name(const std::string& kind) {
+  for (const auto& [k, name] : kFaultSteps)
+    if (k == kind) return name;
+  return "?";
+}
+
+// What the scripted fault does, as the PLC and the robot see it (docs/fault-sequence.md).
+struct FaultWatch {
+  bool fault_seen = false;  // FAULT in TPDO2 after the injection
+  unsigned code = 0;        // latched then
+  double z_at_fault = 0, correction_at_fault = 0;
+  // refused-write: read 0x2204, unlock, write 3 N, read 0x2204 again
+  int phase = 0;  // 0 idle, 1..4 waiting for an answer, 5 done
+  bool has_reply = false;
+  hal::CanFrame reply;
+  std::int32_t before = 0, after = 0;
+  std::uint32_t abort = 0xFFFFFFFF;
+  app::CellState state_at_write = app::CellState::Idle, state_at_done = app::CellState::Idle;
+  bool faulted_after_write = false;
+};
+
 std::uint16_t command_index(app::CommandKind k) {
   switch (k) {
     case app::CommandKind::Enable: return 0x2010;
@@ -127,15 +187,15 @@ void set_fifo(int prio) {
   (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // silently not permitted on a desk
 }
 
-// How long this machine stopped running us: a thread at the top SCHED_FIFO priority (where
-// permitted) sleeps 2 ms at a time and records how much later it woke. On an emulated machine
+// How long this machine stopped running us: a thread at SCHED_FIFO 98 (where permitted; 99 is
+// left to the test harness's guard, tests/vm/vm_guard.cpp) sleeps 2 ms at a time and records how much later it woke. On an emulated machine
 // (TCG, a loaded host) the whole guest stalls now and then for tens or hundreds of ms; a run with
 // such stalls says how slow the emulator was, not how the cell works (tests retry it).
 class StallWatch {
  public:
   explicit StallWatch(RealtimeFacts& f) : facts_(f) {
     thread_ = std::thread([this] {
-      set_fifo(99);
+      set_fifo(98);
       const hal::MonotonicClock clock;
       std::uint64_t expect = clock.now_ns() + kPeriodNs;
       while (!stop_.load()) {
@@ -363,6 +423,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   std::uint8_t pending_value = 0;
   std::uint64_t pending_sent_k = 0;
   bool tpdo2_seen = false;
+  FaultWatch fw;
   auto drain_plc = [&] {
     hal::CanFrame f;
     while (plc.receive(f) == hal::IoResult::Ok) {
@@ -385,6 +446,10 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
       } else if (f.id == 0x580u + node) {
         const unsigned idx = le16(f.data, 1);
         if (idx == pending_cmd) pending_cmd = 0;  // answered (confirmed or aborted): no resend
+        if (fw.phase > 0 && (idx == 0x2204 || idx == 0x2000)) {
+          fw.reply = f;
+          fw.has_reply = true;
+        }
         if (f.data[0] == 0x60) ++facts.sdo_ok;
         else if (f.data[0] == 0x80) {
           ++facts.sdo_aborts;
@@ -417,11 +482,44 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     facts.sdo_ok = facts.sdo_aborts = 0;  // count the program's commands only
   }
   emu::RobotEmulator& robot = world.robot();
+  // The scripted fault's progress (called with mu held, after drain_plc): the first FAULT after the
+  // injection, and the refused write's SDO exchange one answer at a time.
+  auto watch_fault = [&](bool robot_present) {
+    if (!fw.fault_seen && tel.state == app::CellState::Fault && o.fault_kind != "refused-write") {
+      fw.fault_seen = true;
+      fw.code = tel.latched;
+      fw.z_at_fault = robot_present ? robot.actual()[2] : 0.0;
+      fw.correction_at_fault = tel.correction_mm;
+    }
+    if (fw.phase >= 3 && fw.phase < 5 && (tel.state == app::CellState::Fault || tel.latched != 0)) fw.faulted_after_write = true;
+    if (!fw.has_reply) return;
+    fw.has_reply = false;
+    const hal::CanFrame& f = fw.reply;
+    const unsigned idx = le16(f.data, 1);
+    const bool upload = (f.data[0] & 0xE0) == 0x40;
+    if (fw.phase == 1 && idx == 0x2204 && upload) {
+      fw.before = le32(f.data, 4);
+      (void)plc.send(sdo_write_u32(node, 0x2000, params::kUnlockSignature));  // a PLC unlocks first, as for any write
+      fw.phase = 2;
+    } else if (fw.phase == 2 && idx == 0x2000) {
+      (void)plc.send(sdo_write_u32(node, 0x2204, static_cast<std::uint32_t>(fx::q16::from_int(3).raw())));
+      fw.phase = 3;
+    } else if (fw.phase == 3 && idx == 0x2204) {
+      fw.abort = f.data[0] == 0x80 ? static_cast<std::uint32_t>(le32(f.data, 4)) : 0u;
+      fw.state_at_write = tel.state;
+      (void)plc.send(sdo_upload(node, 0x2204));
+      fw.phase = 4;
+    } else if (fw.phase == 4 && idx == 0x2204 && upload) {
+      fw.after = le32(f.data, 4);
+      fw.state_at_done = tel.state;
+      fw.phase = 5;
+    }
+  };
   double f_true = 0, correction_before = 0;
   std::uint64_t late_before = 0, stop_at = 0;
   bool in_program = false, stop_sent = false;
   double force_at_s = -1;
-  bool fault_injected = false;
+  bool fault_injected = false, fault_premature = false;
   app::CellState last_state = tel.state;
   const auto grace_cycles = static_cast<std::uint64_t>(1000 / sc.cycle_ms);  // 1 s for the final <Stop>
   emu::UdpRunOptions uo;
@@ -477,13 +575,26 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
       force_at_s = now_s();
       std::fprintf(stderr, "sim cell: FORCE at t=%.3f s\n", force_at_s);
     }
-    if (o.fault_after_s >= 0 && force_at_s >= 0 && !fault_injected && now_s() > force_at_s + o.fault_after_s) {
+    if (o.fault_after_s >= 0 && force_at_s >= 0 && !fault_injected && !fault_premature && now_s() > force_at_s + o.fault_after_s &&
+        (tel.state == app::CellState::Fault || tel.latched != 0)) {
+      // The cell faulted before the injection (an emulator stall): this pass tells nothing of the step.
+      fault_premature = true;
+      std::fprintf(stderr, "sim cell: fault %u latched before the %s injection: no fault sequence row\n", tel.latched, o.fault_kind.c_str());
+    }
+    if (o.fault_after_s >= 0 && force_at_s >= 0 && !fault_injected && !fault_premature && now_s() > force_at_s + o.fault_after_s) {
       fault_injected = true;
       if (o.fault_kind == "saturate") sensor.faults().saturate_gage = 2;  // mu is held here
       else if (o.fault_kind == "rsi-loss") robot.finish();
-      else sensor_silent = true;
+      else if (o.fault_kind == "can-bus-off") {
+        if constexpr (tunnel) (void)plc.report_bus_state(hal::CanBusState::BusOff);  // the bridge's controller state
+        else inject_bus_off(o.can_interface);
+      } else if (o.fault_kind == "refused-write") {
+        (void)plc.send(sdo_upload(node, 0x2204));
+        fw.phase = 1;
+      } else sensor_silent = true;
       std::fprintf(stderr, "sim cell: %s from t=%.3f s\n", o.fault_kind == "sensor-silent" ? "sensor silent" : o.fault_kind.c_str(), now_s());
     }
+    if (fault_injected) watch_fault(true);
     if (tel.state != last_state) {
       // The robot's side of it: how far the tool stands above (+) or presses into (-) the belt's surface.
       std::fprintf(stderr, "sim cell: state %u at t=%.3f s (latched %u, TPDO1 force %.2f N, correction %.3f mm, robot %.3f mm above the belt)\n",
@@ -508,11 +619,23 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
     StallWatch stalls(facts);  // for the robot program only
     return emu::run_udp(robot, uo);
   }();
-  if (fault_injected && o.fault_kind == "rsi-loss") {  // the robot is gone: the PLC watches the cell react
-    for (int waited = 0; waited < 3000; waited += 5) {
+  if (fault_injected && o.fault_kind == "rsi-loss") {  // the robot is gone: the PLC watches the cell react for 3 s
+    // The PLC is separate hardware too: at the emulators' priority for the watch (at SCHED_OTHER
+    // a saturated emulated CPU left it 5 % of the time, and 3 s of watching took 47 s), bounded by
+    // the clock, not by its own iterations.
+    set_fifo(o.emulator_priority);
+    struct BackToOther {
+      ~BackToOther() {
+        sched_param sp{};
+        (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+      }
+    } back_to_other;
+    const auto watch_end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    while (std::chrono::steady_clock::now() < watch_end) {
       {
         std::lock_guard<std::mutex> g(mu);
         drain_plc();
+        watch_fault(false);
       }
       if (tel.state != last_state) {
         std::fprintf(stderr, "sim cell: state %u at t=%.3f s (latched %u, TPDO1 force %.2f N, correction %.3f mm, robot gone)\n",
@@ -524,6 +647,39 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   }
   std::fprintf(stderr, "sim cell: robot stopped (%s) at t=%.3f s, %.3f mm above the belt (TPDO2 state %u, latched %u)\n",
                emu::to_string(sum.stop), now_s(), robot.actual()[2] - CellWorld::kSurfaceZ, static_cast<unsigned>(tel.state), tel.latched);
+  if constexpr (tunnel) {  // the bus recovers after the test (the bridge keeps its state for the next run)
+    if (fault_injected && o.fault_kind == "can-bus-off") (void)plc.report_bus_state(hal::CanBusState::ErrorActive);
+  }
+  if (fault_injected) {
+    char b[160];
+    facts.fault_step = std::string(step_name(o.fault_kind));
+    if (o.fault_kind == "refused-write") {
+      if (fw.phase < 4) std::snprintf(b, sizeof b, "no SDO answer (step %d of the write)", fw.phase);
+      else if (fw.abort == 0) std::snprintf(b, sizeof b, "accepted (no abort)");
+      else std::snprintf(b, sizeof b, "none: SDO abort 0x%08X", static_cast<unsigned>(fw.abort));
+      facts.fault_seen = b;
+      const bool going_on = fw.phase == 5 && fw.state_at_write == app::CellState::Force && fw.state_at_done == app::CellState::Force &&
+                            !fw.faulted_after_write;
+      if (going_on && fw.before == fw.after) facts.fault_reaction = "none: FORCE goes on, the value is unchanged";
+      else {
+        std::snprintf(b, sizeof b, "state %u at the write, %u after, fault %s, 0x2204 %.3f -> %.3f N", static_cast<unsigned>(fw.state_at_write),
+                      static_cast<unsigned>(fw.state_at_done), fw.faulted_after_write ? "yes" : "no", fw.before / 65536.0, fw.after / 65536.0);
+        facts.fault_reaction = b;
+      }
+    } else if (!fw.fault_seen) {
+      facts.fault_seen = "none";
+      facts.fault_reaction = "none (no FAULT)";
+    } else {
+      const FaultInfo* fi = fault_info(static_cast<Fault>(fw.code));
+      facts.fault_seen = std::to_string(fw.code) + " " + (fi ? std::string(fi->name) : "?");
+      // Retract: the robot backs off the belt (+Z) after FAULT. Without the robot (RSI loss) nothing
+      // can move: hold is the correction standing still while the PLC watches.
+      if (o.fault_kind == "rsi-loss") facts.fault_reaction = std::fabs(tel.correction_mm - fw.correction_at_fault) < 0.01 ? "hold" : "moved without the robot";
+      else facts.fault_reaction = robot.actual()[2] > fw.z_at_fault + 0.01 ? "retract" : "hold";
+    }
+    std::fprintf(stderr, "sim cell: fault sequence | %s | %s | %s |\n", facts.fault_step.c_str(), facts.fault_seen.c_str(),
+                 facts.fault_reaction.c_str());
+  }
   if (daemon) {
     if (!stop_sent) daemon->signal(SIGTERM);  // the robot stopped by itself (Timeout, POSCORR)
     facts.beltforced_exit = daemon->wait(3000);
@@ -680,6 +836,8 @@ std::string realtime_keyvalues(const std::vector<RunResult>& runs, const std::ve
       << k << "sdo_config_written=" << f.sdo_config_written << "\n"
       << k << "final_state=" << f.telemetry_state << "\n"
       << k << "final_latched=" << f.telemetry_latched << "\n";
+    if (!f.fault_step.empty())
+      s << k << "fault_step=" << f.fault_step << "\n" << k << "fault_seen=" << f.fault_seen << "\n" << k << "fault_reaction=" << f.fault_reaction << "\n";
   }
   return s.str();
 }

@@ -14,7 +14,10 @@
 // parameter record file (--param-file), exactly what a commissioned cell loads at boot.
 #pragma once
 
+#include <array>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "host-tools/lib/cell_sim/cell_run.hpp"
@@ -38,7 +41,7 @@ struct RealtimeOptions {
   // emulators starved whenever the emulated CPU saturated and the sensor "stopped answering"
   // (fault 101, a correct reaction to a wrong emulator); above the interrupt threads the guest
   // locked up. The product's own default (beltforced --rt-priority 80) is for its own core.
-  int rt_priority = 30;      // beltforced's SCHED_FIFO priority (--rt-priority; 0: --no-realtime)
+  int rt_priority = emu::kDeviceUnderTestFifoPriority;  // beltforced's SCHED_FIFO priority (--rt-priority; 0: --no-realtime)
   int emulator_priority = emu::kEmulatorFifoPriority;  // robot and sensor threads (0: no SCHED_FIFO)
   int startup_timeout_ms = 30000;
   // A device that runs already (the emulated MCU behind `beltforce can-bridge`): nothing is
@@ -51,6 +54,10 @@ struct RealtimeOptions {
   //   sensor-silent  the ATI emulator stops answering
   //   saturate       the ATI emulator holds gage 2 at +32767
   //   rsi-loss       the robot stops sending RSI (the PLC keeps watching the telemetry for 3 s)
+  //   can-bus-off    the cell's CAN controller reports bus-off (SocketCAN's CAN_ERR_BUSOFF error
+  //                  frame, as a controller driver sends it; on the tunnel the bridge's bus state)
+  //   refused-write  the PLC writes a row that is not live (0x2204 contact threshold, 3 N)
+  // and reports the step as a row of docs/fault-sequence.md (RealtimeFacts::fault_*).
   double fault_after_s = -1;
   std::string fault_kind = "sensor-silent";
 };
@@ -83,7 +90,19 @@ struct RealtimeFacts {
   // --no-spawn: what configuring the device over SDO took, and the PLC's last telemetry.
   unsigned sdo_config_read = 0, sdo_config_written = 0;
   unsigned telemetry_latched = 0, telemetry_state = 0;
+  // The fault test's row of docs/fault-sequence.md as the PLC and the robot saw it (empty without
+  // one): the step's name, "101 sensor_timeout" / "none: SDO abort 0x08000022", "retract" / "hold" / ...
+  std::string fault_step, fault_seen, fault_reaction;
 };
+
+// The fault kinds of RealtimeOptions::fault_kind and their rows in docs/fault-sequence.md.
+inline constexpr std::array<std::pair<std::string_view, std::string_view>, 5> kFaultSteps{{
+    {"sensor-silent", "sensor silent"},
+    {"can-bus-off", "CAN bus-off"},
+    {"saturate", "ATI saturation"},
+    {"rsi-loss", "RSI loss"},
+    {"refused-write", "refused write"},
+}};
 
 struct RealtimeError : std::runtime_error {
   using std::runtime_error::runtime_error;

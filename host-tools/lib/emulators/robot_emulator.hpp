@@ -133,8 +133,12 @@ RobotSummary run_lockstep(RobotEmulator& emu, const Responder& responder, std::u
 // the interrupt threads, an emulator that needs most of a slow (TCG) CPU starves the interrupts
 // that it and beltforced wait for, and a one-CPU PREEMPT_RT guest locks up (it did: a sensor
 // thread at FIFO 90 in a -O0 build took ~70 % of the guest's CPU before the robot even started,
-// the 9p interrupt thread never ran again). beltforced keeps its own priority (80) above both.
+// the 9p interrupt thread never ran again).
 inline constexpr int kEmulatorFifoPriority = 40;
+// beltforced's SCHED_FIFO priority when it shares that CPU with the emulators (the real-time cell,
+// the vcan suites): below them, as the device under test is below the separate hardware they stand
+// for, and below the interrupt threads. The shipped default (80) is for a core of its own.
+inline constexpr int kDeviceUnderTestFifoPriority = 30;
 
 struct UdpRunOptions {
   hal::Endpoint bind{0x7F000001, 0};
