@@ -241,10 +241,11 @@ void Daemon::print_status() const {
   std::printf("%s", stats_.report().c_str());
   std::printf("tick: period_us=%llu ticks=%llu missed=%llu\n", static_cast<unsigned long long>(tick_.period_ns() / 1000u),
               static_cast<unsigned long long>(tick_.ticks()), static_cast<unsigned long long>(tick_.missed()));
+  // rx_errors: socket errors and datagrams longer than the link's 1536-byte buffer (dropped whole)
   std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u "
-              "missing_ipoc=%u out_of_range=%u greetings=%u\n",
+              "missing_ipoc=%u out_of_range=%u greetings=%u rx_errors=%u\n",
               lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors, lc.missing_ipoc,
-              lc.out_of_range, lc.greetings);
+              lc.out_of_range, lc.greetings, lc.rx_errors);
   // The robot's own count of cycles it had no in-time reply for (<Delay D>, restarts with RSI_ON).
   // Sessions by what opened them (rsi_session.hpp); the first one is in sessions only.
   const rsi::SessionState& ss = rt_.link().session();

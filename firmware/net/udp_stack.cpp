@@ -99,6 +99,10 @@ std::size_t UdpStack::on_frame(std::span<const std::uint8_t> f, std::span<std::u
     ++n_.drop_runt;
     return 0;
   }
+  if (f.size() > kMaxFrame) {  // a MAC driver's or a fuzzer's: no valid Ethernet II frame is longer
+    ++n_.drop_oversize;
+    return 0;
+  }
   if (!equal(f.data(), cfg_.mac.data(), 6) && !is_broadcast_mac(f.data())) {
     ++n_.drop_not_for_us;
     return 0;

@@ -57,6 +57,7 @@ struct NetCounters {
   std::uint32_t arp_replies = 0, arp_learned = 0;
   std::uint32_t drop_runt = 0;          // shorter than its headers say
   std::uint32_t drop_not_for_us = 0;    // other MAC / IP, broadcast IPv4, ARP for others
+  std::uint32_t drop_oversize = 0;      // a frame longer than kMaxFrame (1514 bytes without FCS)
   std::uint32_t drop_ethertype = 0;     // neither IPv4 nor ARP (VLAN, IPv6, ...)
   std::uint32_t drop_ip_header = 0;     // version, IHL, total length
   std::uint32_t drop_ip_checksum = 0;
@@ -80,8 +81,9 @@ class UdpStack {
  public:
   explicit UdpStack(const NetConfig& cfg);
 
-  // One received Ethernet frame (without FCS). When it needs an answer (ARP reply) the answer is
-  // written to reply and its length returned; otherwise 0.
+  // One received Ethernet frame (without FCS), of any length: longer than kMaxFrame is dropped
+  // (counted), whatever its headers claim, so no caller's buffer size is trusted. When it needs an
+  // answer (ARP reply) the answer is written to reply and its length returned; otherwise 0.
   std::size_t on_frame(std::span<const std::uint8_t> frame, std::span<std::uint8_t> reply);
 
   // The oldest queued datagram for local port `local` (0: udp_port, 1: udp_port2): its length, 0

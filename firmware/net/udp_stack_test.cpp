@@ -353,6 +353,34 @@ TEST(UdpStack, SecondPortDropsDatagramsAboveItsSlotSize) {
   LONGS_EQUAL(static_cast<long>(big.size()), s.pop(0, g_buf, from));
 }
 
+// A frame longer than Ethernet allows (a driver that passes its DMA length, a fuzzer) is dropped
+// and counted before any header is read, even when its IP and UDP lengths agree with it (issue 14:
+// the stack trusted the caller's length).
+TEST(UdpStack, FramesLongerThanEthernetAreDroppedWhateverTheirHeadersSay) {
+  UdpStack s(our_config());
+  static std::array<std::uint8_t, 3000> big{};
+  const std::size_t n = robot_frame("x", 1);
+  for (std::size_t i = 0; i < n; ++i) big[i] = g_frame[i];
+  std::uint8_t* ip = big.data() + 14;
+  const std::size_t total = big.size() - 14;
+  ip[2] = static_cast<std::uint8_t>(total >> 8);
+  ip[3] = static_cast<std::uint8_t>(total);
+  fix_ip_checksum(ip);
+  std::uint8_t* udp = ip + 20;
+  udp[4] = static_cast<std::uint8_t>((total - 20) >> 8);
+  udp[5] = static_cast<std::uint8_t>(total - 20);
+  udp[6] = udp[7] = 0;  // no UDP checksum
+  s.on_frame(big, g_reply);
+  LONGS_EQUAL(1, s.counters().drop_oversize);
+  LONGS_EQUAL(0, s.counters().rx_udp);
+  hal::Endpoint from;
+  LONGS_EQUAL(0, s.pop(0, g_buf, from));
+  s.on_frame(std::span<const std::uint8_t>(big.data(), kMaxFrame + 1), g_reply);
+  LONGS_EQUAL(2, s.counters().drop_oversize);
+  s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply);  // a normal one still passes
+  LONGS_EQUAL(1, s.counters().rx_udp);
+}
+
 TEST(UdpStack, AnUnconfiguredSecondPortNeitherReceivesNorSends) {
   UdpStack s(our_config());  // udp_port2 = 0
   std::size_t n = robot_frame("x", 1, 0);  // a datagram to port 0 must not match "no port"

@@ -157,6 +157,25 @@ TEST(RsiLink, BadPacketsRaiseTheirFaultAndAreNotAnswered) {
   CHECK(log.latched() == Fault::None);
 }
 
+// An IPOC that is not an unsigned decimal is a malformed packet: no reply (so no echo of it), no
+// step, counted (issue 14: "12a34" and "-5" were answered with the next approach correction).
+TEST(RsiLink, NonDecimalIpocIsMalformedAndNotAnswered) {
+  FakePort port;
+  FaultLog log;
+  RsiLink link(port, robot_config(), &log);
+  for (const char* pkt : {"<Rob><IPOC>12a34</IPOC></Rob>", "<Rob><IPOC>-5</IPOC></Rob>", "<Rob><IPOC>18446744073709551616</IPOC></Rob>"}) {
+    port.put(pkt, kRobot);
+    const PollResult r = link.poll();
+    CHECK(r.event == LinkEvent::Rejected);
+    CHECK(r.fault == Fault::RsiMalformed);
+    CHECK(r.error == ParseError::BadIpoc);
+  }
+  CHECK_EQUAL(0, port.sent);
+  CHECK_EQUAL(3U, link.counters().malformed);
+  CHECK_EQUAL(0U, link.counters().accepted);
+  CHECK_EQUAL(3U, log.count(Fault::RsiMalformed));
+}
+
 TEST(RsiLink, OldRsiGreetingOnlyBeforeTheFirstGoodPacket) {
   FakePort port;
   RsiLink link(port, robot_config());

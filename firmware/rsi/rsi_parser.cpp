@@ -20,8 +20,6 @@ enum CharClass : std::uint8_t {
   kNameChar = 1U << 2,   // name start, 0-9 - . :
   kStopDq = 1U << 3,     // ends a "-quoted value: '"' (its end), '<' '&' (refused)
   kStopSq = 1U << 4,     // ends a '-quoted value: '\'' (its end), '<' '&' (refused)
-  // Characters an IPOC token may hold: printable ASCII that needs no escaping when echoed.
-  kIpocChar = 1U << 5,
 };
 
 constexpr std::array<std::uint8_t, 256> make_classes() {
@@ -35,7 +33,6 @@ constexpr std::array<std::uint8_t, 256> make_classes() {
     if (start || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == ':') m |= kNameChar;
     if (c == '"' || c == '<' || c == '&') m |= kStopDq;
     if (c == '\'' || c == '<' || c == '&') m |= kStopSq;
-    if (i > ' ' && i <= '~' && c != '<' && c != '>' && c != '&' && c != '"' && c != '\'') m |= kIpocChar;
     t[static_cast<std::size_t>(i)] = m;
   }
   return t;
@@ -334,8 +331,20 @@ ParseError take_ipoc(const char* b, const char* e, RobPacket& out) {
   const auto n = static_cast<std::size_t>(e - b);
   if (n == 0) return ParseError::Ok;  // whitespace around a comment; emptiness checked at close
   if (out.ipoc.len != 0 || n > kMaxIpoc) return ParseError::BadIpoc;
+  // KUKA's IPOC is an unsigned integer timestamp: decimal digits only, a value that fits 64 bits
+  // (leading zeros allowed; the token is echoed verbatim). Anything else is a malformed packet.
+  std::size_t first = 0;  // first significant digit
+  while (first + 1 < n && b[first] == '0') ++first;
+  if (n - first > 20) return ParseError::BadIpoc;
+  constexpr char kU64Max[] = "18446744073709551615";
+  bool over = n - first == 20;  // 20 digits: compare with 2^64 - 1 digit by digit
   for (std::size_t i = 0; i < n; ++i) {
-    if (!is(b[i], kIpocChar)) return ParseError::BadIpoc;
+    if (b[i] < '0' || b[i] > '9') return ParseError::BadIpoc;
+    if (over && i >= first) {
+      const char lim = kU64Max[i - first];
+      if (b[i] < lim) over = false;
+      else if (b[i] > lim) return ParseError::BadIpoc;
+    }
     out.ipoc.text[i] = b[i];
   }
   out.ipoc.len = static_cast<std::uint8_t>(n);

@@ -112,12 +112,26 @@ TEST(RsiParser, WhitespaceAttributeOrderQuotesPrologComments) {
   check_error(ParseError::Ok, std::string_view("<Rob><IPOC>1</IPOC></Rob>\0\0", 28));
 }
 
-TEST(RsiParser, IpocIsAnOpaqueBoundedToken) {
+// KUKA's IPOC is an unsigned integer timestamp: decimal digits, a value that fits 64 bits, echoed
+// verbatim (leading zeros kept). Anything else is a malformed packet (issue 14: "12a34" and "-5"
+// were answered and stepped the cell).
+TEST(RsiParser, IpocIsAnUnsignedDecimalOf64Bits) {
   RobPacket p;
-  CHECK_EQUAL(static_cast<int>(ParseError::Ok), static_cast<int>(parse_rob("<Rob><IPOC>000123456789012345678901</IPOC></Rob>", p)));
-  CHECK(p.ipoc.view() == "000123456789012345678901");  // 24 chars, leading zeros kept
-  check_error(ParseError::Ok, "<Rob><IPOC>ab-12.x</IPOC></Rob>");
-  check_error(ParseError::BadIpoc, "<Rob><IPOC>0001234567890123456789012</IPOC></Rob>");  // 25
+  CHECK_EQUAL(static_cast<int>(ParseError::Ok), static_cast<int>(parse_rob("<Rob><IPOC>000018446744073709551615</IPOC></Rob>", p)));
+  CHECK(p.ipoc.view() == "000018446744073709551615");  // 24 chars, 2^64 - 1, leading zeros kept
+  check_error(ParseError::Ok, "<Rob><IPOC>0</IPOC></Rob>");
+  check_error(ParseError::Ok, "<Rob><IPOC>4208862</IPOC></Rob>");
+  check_error(ParseError::Ok, "<Rob><IPOC>18446744073709551609</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>18446744073709551616</IPOC></Rob>");  // 2^64
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>99999999999999999999</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>100000000000000000000</IPOC></Rob>");  // 21 digits
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>12a34</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>-5</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>+5</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>0x10</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>1.0</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>ab-12.x</IPOC></Rob>");
+  check_error(ParseError::BadIpoc, "<Rob><IPOC>0001234567890123456789012</IPOC></Rob>");  // 25 chars
   check_error(ParseError::BadIpoc, "<Rob><IPOC></IPOC></Rob>");
   check_error(ParseError::BadIpoc, "<Rob><IPOC/></Rob>");
   check_error(ParseError::BadIpoc, "<Rob><IPOC>1 2</IPOC></Rob>");

@@ -29,6 +29,19 @@ bool same_packet(const RobPacket& a, const RobPacket& b) {
          a.unknown_elements == b.unknown_elements;
 }
 
+// The one rule the new parser adds (issue 14): an IPOC is an unsigned decimal that fits 64 bits.
+// The reference took any printable token; where it accepted one that breaks the rule, the new
+// parser must say BadIpoc.
+bool strict_ipoc(std::string_view t) {
+  std::size_t first = 0;
+  while (first + 1 < t.size() && t[first] == '0') ++first;
+  const std::string_view sig = t.substr(first);
+  if (t.empty() || sig.size() > 20) return false;
+  for (char c : t)
+    if (c < '0' || c > '9') return false;
+  return sig.size() < 20 || sig <= std::string_view("18446744073709551615");
+}
+
 int g_failures = 0;
 void check_same(const std::string& s) {
   // The new parser reads an exact-size heap copy: under ASan (sanitize preset) a read past the end
@@ -38,6 +51,9 @@ void check_same(const std::string& s) {
   RobPacket a, b;
   const ParseError ea = parse_rob(std::string_view(exact.get(), s.size()), a);
   const ParseError eb = reference::parse_rob(s, b);
+  // The reference read a token the new rule refuses: the new parser stops there with BadIpoc
+  // (before any later error the reference went on to find).
+  if (b.ipoc.len != 0 && !strict_ipoc(b.ipoc.view()) && ea == ParseError::BadIpoc) return;
   if (ea != eb || (ea == ParseError::Ok && !same_packet(a, b))) {
     if (++g_failures <= 5) {
       const std::string msg = std::string("new ") + to_string(ea) + " old " + to_string(eb) + " for: " + s;
