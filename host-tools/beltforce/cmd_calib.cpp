@@ -1,6 +1,9 @@
 // `beltforce calib`: identify the 12 gravity-compensation parameters from a CSV of static poses,
 // or write a simulated CSV to try it on (docs/gravity-compensation.md, docs/calibration-csv.md).
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -19,12 +22,31 @@ namespace {
 
 using namespace bf::calib;
 
+// Option values: plain decimal numbers only (std::stod took "0x10" and printed "stod" for "abc").
+double number_arg(const std::string& opt, const std::string& v) {
+  char* end = nullptr;
+  errno = 0;
+  const double d = std::strtod(v.c_str(), &end);
+  bool decimal = !v.empty();
+  for (char c : v) decimal = decimal && ((c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.' || c == 'e' || c == 'E');
+  if (!decimal || end != v.c_str() + v.size() || errno == ERANGE || !std::isfinite(d))
+    throw std::invalid_argument(opt + " wants a decimal number, got '" + v + "'");
+  return d;
+}
+long long integer_arg(const std::string& opt, const std::string& v) {
+  const double d = number_arg(opt, v);
+  if (d != std::floor(d) || std::fabs(d) > 1e15) throw std::invalid_argument(opt + " wants an integer, got '" + v + "'");
+  return static_cast<long long>(d);
+}
+
 Eigen::Vector3d parse_abc(const std::string& s, const std::string& opt) {
   Eigen::Vector3d v;
   char c1 = 0, c2 = 0;
   std::istringstream in(s);
-  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',' || !in.eof() || !v.allFinite())
+  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',' || !in.eof() || !v.allFinite() ||
+      s.find_first_of("xXnN") != std::string::npos)
     throw std::invalid_argument(opt + " wants A,B,C in degrees, got '" + s + "'");
+  if (v.cwiseAbs().maxCoeff() > 360.0) throw std::invalid_argument(opt + ": angles are within +-360 deg, got '" + s + "'");
   return v;
 }
 
@@ -52,7 +74,7 @@ void print_stats_row(const char* name, const Stats& s, const char* unit) {
   std::printf("| %-18s | %+10.4f | %10.4g | %9.4f | %s |\n", name, s.mean, s.variance, s.max_abs, unit);
 }
 
-int run_identify(const std::string& csv, const std::string& out, const IdentifyOptions& opt) {
+int run_identify(const std::string& csv, const std::string& out, const IdentifyOptions& opt, const ParamRows& rows) {
   const std::vector<Sample> samples = read_calib_csv_file(csv);
   const Identification id = identify(samples, opt);
   const GravityParams& p = id.params;
@@ -84,19 +106,36 @@ int run_identify(const std::string& csv, const std::string& out, const IdentifyO
   if (id.advice.empty()) std::printf("pose set: well conditioned\n");
   for (const auto& a : id.advice) std::printf("advice: %s\n", a.c_str());
 
+  // Gravity should point down in the robot's base frame (|phi| <= 90 deg): otherwise every wrench
+  // sign is flipped, or the robot hangs from the ceiling (then the identified tilt is right).
+  if (std::fabs(p.tilt_x_deg) > 90.0)
+    std::printf("warning: gravity points up in the robot's base frame (phi %+.2f deg): are the wrench signs flipped "
+                "(sensor frame)? A ceiling-mounted robot gives this too, and then it is right\n",
+                p.tilt_x_deg);
+
+  // Nothing is written unless every value fits the device's parameter table and the firmware's checks.
+  std::vector<std::string> problems = range_problems(p, rows);
   const bf::Fault f = bf::sensing::validate(to_config(p));
   if (f != bf::Fault::None)
-    std::printf("warning: the identified parameters are outside the firmware's ranges (fault %u): check the poses\n",
-                static_cast<unsigned>(f));
+    problems.push_back("the firmware's check refuses the set (fault " + std::to_string(static_cast<unsigned>(f)) + ")");
+  if (!problems.empty()) {
+    for (const auto& m : problems) std::printf("error: %s\n", m.c_str());
+    std::printf("error: the identified parameters are outside the device's ranges: check the poses%s\n",
+                out.empty() ? "" : "; nothing written");
+    return 1;
+  }
   if (!out.empty()) {
     std::ofstream o(out);
     if (!o) throw std::runtime_error("cannot write '" + out + "'");
-    write_param_file(o, p,
-                     "identified by `beltforce calib` from " + csv + " (" + std::to_string(samples.size()) + " poses)");
+    write_param_file(o, p, "identified by `beltforce calib` from " + csv + " (" + std::to_string(samples.size()) + " poses)",
+                     rows);
     std::printf("wrote %s\n", out.c_str());
-    std::printf("to load them into the device: beltforce param --can IF %s then save\n", param_commands(p).c_str());
+    std::printf("to load them into the device: beltforce param --can IF %s then save\n", param_commands(p, rows).c_str());
+    if (!rows.sensor_abc || !rows.belt_abc)
+      std::printf("(%s%s%s not in it: not given here, the device keeps its own)\n", rows.sensor_abc ? "" : "gravity.sensor_abc_deg",
+                  !rows.sensor_abc && !rows.belt_abc ? " and " : "", rows.belt_abc ? "" : "belt.abc_deg");
   }
-  return f == bf::Fault::None ? 0 : 1;
+  return 0;
 }
 
 int run_simulate(const SimOptions& sim, const std::string& out) {
@@ -128,6 +167,7 @@ int run_calib_cmd(const bf::cli::Args& args) {
   bool help = false;
   SimOptions sim;
   std::string csv, out;
+  ParamRows rows{false, false};  // the frames only when given
   bool simulate = false;
   int fixed_check = 0;
   try {  // argument errors are usage errors (exit 2); data errors below propagate (exit 1)
@@ -143,29 +183,33 @@ int run_calib_cmd(const bf::cli::Args& args) {
         csv = next();
       else if (a == "--out")
         out = next();
-      else if (a == "--sensor-abc")
+      else if (a == "--sensor-abc") {
         opt.sensor_abc_deg = parse_abc(next(), a);
-      else if (a == "--belt-abc")
+        rows.sensor_abc = true;
+      } else if (a == "--belt-abc") {
         opt.belt_abc_deg = parse_abc(next(), a);
-      else if (a == "--cond-warn")
-        opt.cond_warn = std::stod(next());
+        rows.belt_abc = true;
+      } else if (a == "--cond-warn")
+        opt.cond_warn = number_arg(a, next());
       else if (a == "--simulate") {
         simulate = true;
-        sim.poses = std::stoi(next());
+        sim.poses = static_cast<int>(integer_arg(a, next()));
       } else if (a == "--fixed-check")
-        fixed_check = std::stoi(next());
+        fixed_check = static_cast<int>(integer_arg(a, next()));
       else if (a == "--noise")
-        sim.noise_n = std::stod(next());
+        sim.noise_n = number_arg(a, next());
       else if (a == "--torque-noise")
-        sim.noise_nm = std::stod(next());
-      else if (a == "--seed")
-        sim.seed = std::stoull(next());
-      else if (a == "--a-range")
-        sim.a_range_deg = std::stod(next());
+        sim.noise_nm = number_arg(a, next());
+      else if (a == "--seed") {
+        const long long v = integer_arg(a, next());
+        if (v < 0) throw std::invalid_argument("--seed wants an integer >= 0");
+        sim.seed = static_cast<unsigned long long>(v);
+      } else if (a == "--a-range")
+        sim.a_range_deg = number_arg(a, next());
       else if (a == "--b-range")
-        sim.b_range_deg = std::stod(next());
+        sim.b_range_deg = number_arg(a, next());
       else if (a == "--c-range")
-        sim.c_range_deg = std::stod(next());
+        sim.c_range_deg = number_arg(a, next());
       else
         throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
     }
@@ -197,7 +241,7 @@ int run_calib_cmd(const bf::cli::Args& args) {
     if (sim.poses < 1 || sim.noise_n < 0) throw std::invalid_argument("--simulate wants N >= 1 and --noise >= 0");
     return run_simulate(sim, out);
   }
-  return run_identify(csv, out, opt);
+  return run_identify(csv, out, opt, rows);
 }
 
 const bf::cli::Registration reg{"calib", "identify gravity-compensation parameters from static poses (CSV)",

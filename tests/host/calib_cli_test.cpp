@@ -74,7 +74,52 @@ TEST(CalibCli, BadCsvFailsNamingTheLine) {
   std::ofstream(dir + "/bad.csv") << "A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,2,3,4,5,6,7,8,9\n1,2,3,4,5,x,7,8,9\n";
   std::string out;
   CHECK_EQUAL(1, beltforce("--csv " + dir + "/bad.csv", out));
-  CHECK(has(out, "bad.csv: line 3, column 'Fz': 'x' is not a number"));
+  CHECK(has(out, "bad.csv: line 3, column 'Fz': 'x' is not a decimal number"));
+}
+
+// Issue 14: a zero drift of 20,000 N (outside the table's +-10,000) exited 0 and was written.
+TEST(CalibCli, OutOfRangeResultsWriteNothingAndFail) {
+  std::string out;
+  CHECK_EQUAL(0, beltforce("--simulate 12 --noise 0.05 --out " + dir + "/poses.csv", out));
+  // add 20,000 N to every Fx: the identified zero drift fx becomes ~20,000 N
+  std::ifstream in(dir + "/poses.csv");
+  std::ofstream shifted(dir + "/shifted.csv");
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      shifted << line << "\n";  // X,Y,Z,A,B,C,Fx,...
+      header = false;
+      continue;
+    }
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; std::getline(ss, cell, ','); ++k) shifted << (k ? "," : "") << (k == 6 ? std::to_string(std::atof(cell.c_str()) + 20000.0) : cell);
+    shifted << "\n";
+  }
+  shifted.close();
+  CHECK_EQUAL(1, beltforce("--csv " + dir + "/shifted.csv --out " + dir + "/p.txt", out));
+  CHECK_TEXT(has(out, "error: gravity.zero[0] = 2"), out.c_str());
+  CHECK(has(out, "is outside -10000..10000"));
+  CHECK(has(out, "nothing written"));
+  CHECK(!has(out, "beltforce param --can"));
+  CHECK(!std::ifstream(dir + "/p.txt").good());
+}
+
+// The load line carries what was identified, the frames only when given (a pasted line must not
+// zero a device's taught belt frame).
+TEST(CalibCli, TheLoadLineCarriesTheFramesOnlyWhenGiven) {
+  std::string out;
+  CHECK_EQUAL(0, beltforce("--simulate 20 --noise 0.1 --out " + dir + "/poses.csv", out));
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv --out " + dir + "/a.txt", out));
+  CHECK(has(out, "set gravity.zero "));
+  CHECK(!has(out, "belt.abc_deg 0"));
+  CHECK(!has(out, "set gravity.sensor_abc_deg"));
+  CHECK(has(out, "not in it: not given here"));
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv --belt-abc 0,30,0 --out " + dir + "/b.txt", out));
+  CHECK(has(out, "set belt.abc_deg 0.000000,30.000000,0.000000"));
+  CHECK(!has(out, "set gravity.sensor_abc_deg"));
 }
 
 TEST(CalibCli, UsageErrors) {
@@ -87,4 +132,8 @@ TEST(CalibCli, UsageErrors) {
   CHECK_EQUAL(2, beltforce("--simulate many", out));
   CHECK_EQUAL(2, beltforce("--csv", out));
   CHECK(has(out, "missing value after --csv"));
+  CHECK_EQUAL(2, beltforce("--csv x.csv --cond-warn abc", out));
+  CHECK(has(out, "--cond-warn wants a decimal number, got 'abc'"));  // was: "stod"
+  CHECK_EQUAL(2, beltforce("--csv x.csv --belt-abc 0,1e6,0", out));
+  CHECK(has(out, "angles are within +-360 deg"));
 }

@@ -84,14 +84,33 @@ TEST(CalibCsv, WrongFieldCountNamesTheLine) {
 }
 
 TEST(CalibCsv, NonNumbersAndNonFiniteValuesNameLineAndColumn) {
-  STRCMP_EQUAL("line 2, column 'Fz': '4.5N' is not a number",
+  STRCMP_EQUAL("line 2, column 'Fz': '4.5N' is not a decimal number",
                error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,2,3,4,5,4.5N,7,8,9\n").c_str());
-  STRCMP_EQUAL("line 2, column 'B': '' is not a number", error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,,3,4,5,6,7,8,9\n").c_str());
-  STRCMP_EQUAL("line 2, column 'Tx': 'nan' is not finite",
+  STRCMP_EQUAL("line 2, column 'B': '' is not a decimal number", error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,,3,4,5,6,7,8,9\n").c_str());
+  STRCMP_EQUAL("line 2, column 'Tx': 'nan' is not a decimal number",
                error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,2,3,4,5,6,nan,8,9\n").c_str());
-  STRCMP_EQUAL("line 2, column 'A': 'inf' is not finite", error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\ninf,2,3,4,5,6,7,8,9\n").c_str());
-  STRCMP_EQUAL("line 2, column 'A': '1e999' is not a number",
+  STRCMP_EQUAL("line 2, column 'A': 'inf' is not a decimal number", error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\ninf,2,3,4,5,6,7,8,9\n").c_str());
+  STRCMP_EQUAL("line 2, column 'A': '1e999' is not a decimal number",
                error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1e999,2,3,4,5,6,7,8,9\n").c_str());
+}
+
+// Issue 14: strtod took "0x10" as 16 and angles of 1e6 degrees went through.
+TEST(CalibCsv, HexadecimalAndAnglesBeyondATurnAreRefused) {
+  STRCMP_EQUAL("line 2, column 'Fx': '0x10' is not a decimal number",
+               error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,2,3,0x10,5,6,7,8,9\n").c_str());
+  STRCMP_EQUAL("line 2, column 'B': 1e6 deg is outside +-360 deg", error_of("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n1,1e6,3,4,5,6,7,8,9\n").c_str());
+  CHECK_EQUAL(1u, parse("A,B,C,Fx,Fy,Fz,Tx,Ty,Tz\n-360,360,0,4,5,6,7,8,9\n").size());
+}
+
+// A spreadsheet's export: a byte-order mark and quoted fields are read; another separator is named.
+TEST(CalibCsv, SpreadsheetExportsAreReadOrTheSeparatorIsNamed) {
+  const auto s = parse("\xEF\xBB\xBF\"A\",\"B\",\"C\",\"Fx\",\"Fy\",\"Fz\",\"Tx\",\"Ty\",\"Tz\"\n\"1\",2,3,4,5,6,7,8,9\n");
+  CHECK_EQUAL(1u, s.size());
+  DOUBLES_EQUAL(1.0, s[0].abc_deg[0], 0.0);
+  STRCMP_EQUAL("line 1: the fields are separated by ';'; the file must use ',' (docs/calibration-csv.md)",
+               error_of("A;B;C;Fx;Fy;Fz;Tx;Ty;Tz\n1;2;3;4;5;6;7;8;9\n").c_str());
+  STRCMP_EQUAL("line 1: the fields are separated by tabs; the file must use ',' (docs/calibration-csv.md)",
+               error_of("A\tB\tC\tFx\tFy\tFz\tTx\tTy\tTz\n").c_str());
 }
 
 TEST(CalibCsv, EmptyInputHasNoHeader) {

@@ -31,13 +31,26 @@ std::string lower(std::string s) {
   return s;
 }
 
+// A cell without its surrounding double quotes (spreadsheets quote what they export).
+std::string unquote(std::string c) {
+  if (c.size() >= 2 && c.front() == '"' && c.back() == '"') c = trim(c.substr(1, c.size() - 2));
+  return c;
+}
+
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
   std::string cell;
   std::istringstream ss(line);
-  while (std::getline(ss, cell, ',')) out.push_back(trim(cell));
+  while (std::getline(ss, cell, ',')) out.push_back(unquote(trim(cell)));
   if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
+}
+
+// Plain decimal notation only: strtod would also take hexadecimal ("0x10" = 16), "inf" and "nan".
+bool decimal_text(const std::string& c) {
+  for (char ch : c)
+    if (!((ch >= '0' && ch <= '9') || ch == '+' || ch == '-' || ch == '.' || ch == 'e' || ch == 'E')) return false;
+  return true;
 }
 
 std::string at(int line) { return "line " + std::to_string(line); }
@@ -55,10 +68,15 @@ std::vector<Sample> read_calib_csv(std::istream& in) {
   while (std::getline(in, raw)) {
     ++line_no;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (line_no == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheet export)
     const std::string line = trim(raw);
     if (line.empty() || line[0] == '#') continue;
     const std::vector<std::string> f = split(line);
     if (!have_header) {
+      if (line.find(',') == std::string::npos && (line.find(';') != std::string::npos || line.find('\t') != std::string::npos))
+        throw std::invalid_argument(at(line_no) + ": the fields are separated by " +
+                                    (line.find(';') != std::string::npos ? std::string("';'") : std::string("tabs")) +
+                                    "; the file must use ',' (docs/calibration-csv.md)");
       for (std::size_t i = 0; i < f.size(); ++i) {
         const std::string name = lower(f[i]);
         for (std::size_t k = 0; k < kColumns.size(); ++k)
@@ -86,10 +104,12 @@ std::vector<Sample> read_calib_csv(std::istream& in) {
       char* end = nullptr;
       errno = 0;
       const double d = std::strtod(cell.c_str(), &end);
-      if (cell.empty() || end != cell.c_str() + cell.size() || errno == ERANGE)
-        throw std::invalid_argument(at(line_no) + ", column '" + kColumnDisplay[k] + "': '" + cell + "' is not a number");
+      if (cell.empty() || !decimal_text(cell) || end != cell.c_str() + cell.size() || errno == ERANGE)
+        throw std::invalid_argument(at(line_no) + ", column '" + kColumnDisplay[k] + "': '" + cell + "' is not a decimal number");
       if (!std::isfinite(d))
         throw std::invalid_argument(at(line_no) + ", column '" + kColumnDisplay[k] + "': '" + cell + "' is not finite");
+      if (k < 3 && std::fabs(d) > 360.0)
+        throw std::invalid_argument(at(line_no) + ", column '" + kColumnDisplay[k] + "': " + cell + " deg is outside +-360 deg");
       v[k] = d;
     }
     Sample s;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "firmware/params/param_table.hpp"
 #include "host-tools/lib/text/key_value.hpp"
 
 namespace bf::calib {
@@ -28,6 +29,13 @@ std::vector<Field> fields(GravityParams& p) {
           {"gravity.base_tilt_y_deg", {&p.tilt_y_deg}},
           {"gravity.sensor_abc_deg", {&p.sensor_abc_deg[0], &p.sensor_abc_deg[1], &p.sensor_abc_deg[2]}},
           {"belt.abc_deg", {&p.belt_abc_deg[0], &p.belt_abc_deg[1], &p.belt_abc_deg[2]}}};
+}
+
+bool carried(const Field& f, const ParamRows& rows) {
+  const std::string n = f.name;
+  if (n == "gravity.sensor_abc_deg") return rows.sensor_abc;
+  if (n == "belt.abc_deg") return rows.belt_abc;
+  return true;
 }
 
 std::string number(double v) {
@@ -53,18 +61,45 @@ double parse_number(const std::string& text, int line) {
 
 }  // namespace
 
-void write_param_file(std::ostream& out, const GravityParams& p, const std::string& comment) {
+void write_param_file(std::ostream& out, const GravityParams& p, const std::string& comment, const ParamRows& rows) {
   out << "# beltforce gravity compensation parameters (docs/gravity-compensation.md)\n";
   if (!comment.empty()) out << "# " << comment << "\n";
   GravityParams copy = p;
-  for (const Field& f : fields(copy)) out << f.name << " = " << joined(f, ", ") << "\n";
+  for (const Field& f : fields(copy))
+    if (carried(f, rows)) out << f.name << " = " << joined(f, ", ") << "\n";
 }
 
-std::string param_commands(const GravityParams& p) {
+std::string param_commands(const GravityParams& p, const ParamRows& rows) {
   GravityParams copy = p;
   std::string s;
-  for (const Field& f : fields(copy)) s += std::string(s.empty() ? "" : " then ") + "set " + f.name + " " + joined(f, ",");
+  for (const Field& f : fields(copy))
+    if (carried(f, rows)) s += std::string(s.empty() ? "" : " then ") + "set " + f.name + " " + joined(f, ",");
   return s;
+}
+
+std::vector<std::string> range_problems(const GravityParams& p, const ParamRows& rows) {
+  std::vector<std::string> out;
+  GravityParams copy = p;
+  for (const Field& f : fields(copy)) {
+    if (!carried(f, rows)) continue;
+    const params::ParamDef* row = nullptr;
+    for (const auto& r : params::kParamTable)
+      if (r.name == f.name) row = &r;
+    if (row == nullptr) {
+      out.push_back(std::string(f.name) + ": not in the parameter table");
+      continue;
+    }
+    const double lo = static_cast<double>(row->min) / 65536.0, hi = static_cast<double>(row->max) / 65536.0;  // Q15.16 rows
+    for (std::size_t i = 0; i < f.values.size(); ++i) {
+      const double v = *f.values[i];
+      if (std::isfinite(v) && v >= lo && v <= hi) continue;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s%s = %.6g is outside %.6g..%.6g %s", f.name,
+                    f.values.size() > 1 ? ("[" + std::to_string(i) + "]").c_str() : "", v, lo, hi, std::string(row->unit).c_str());
+      out.push_back(buf);
+    }
+  }
+  return out;
 }
 
 GravityParams read_param_file(std::istream& in) {

@@ -14,17 +14,30 @@
 
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "host-tools/lib/calib/gravity_model.hpp"
 
 namespace bf::calib {
 
-void write_param_file(std::ostream& out, const GravityParams& p, const std::string& comment = "");
+// Which rows a file or command line carries: the identified ones always; the two frames only when
+// they are known (given on the command line), so pasting a load line never erases a device's
+// taught belt frame or sensor mounting with zeros.
+struct ParamRows {
+  bool sensor_abc = true;
+  bool belt_abc = true;
+};
+
+void write_param_file(std::ostream& out, const GravityParams& p, const std::string& comment = "", const ParamRows& rows = {});
 // Reads the names above (others are ignored: the file may hold the whole device set). Throws
 // std::invalid_argument naming the line on malformed input or an unknown gravity.* name.
 GravityParams read_param_file(std::istream& in);
 
 // "set gravity.zero 1.2,-0.8,... then set gravity.weight_n 45 then ..." for `beltforce param`.
-std::string param_commands(const GravityParams& p);
+std::string param_commands(const GravityParams& p, const ParamRows& rows = {});
+
+// Every value outside its parameter-table range ("gravity.zero[1] = 20000 is outside -10000..10000
+// N (1-3), N*m (4-6)"), or non-finite; empty when all fit (what the device would accept).
+std::vector<std::string> range_problems(const GravityParams& p, const ParamRows& rows = {});
 
 }  // namespace bf::calib
