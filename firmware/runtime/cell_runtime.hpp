@@ -292,6 +292,9 @@ class CellRuntime {
   }
 
   void apply_if_changed() {
+    // The node ID changes at an NMT reset communication too, without a new parameter generation:
+    // the filters follow whichever ID the node answers on.
+    if (node_.node_id() != node_id_filtered_) set_filters();
     if (node_.generation() == applied_generation_) return;
     applied_generation_ = node_.generation();
     const std::uint8_t node_before = node_id_filtered_, base_before = cfg().ati.base_id;

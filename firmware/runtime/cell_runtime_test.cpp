@@ -22,12 +22,30 @@ struct FakeCan {
   std::array<hal::CanFrame, 256> rx{};
   std::size_t head = 0, count = 0;
   std::uint32_t sent = 0;
+  std::array<hal::CanFrame, 64> log{};  // the last 64 frames sent
+  std::array<hal::CanFilter, 8> filters{};
+  std::size_t n_filters = 0;
   hal::CanStatus st{};
+  // What the filters let through, as a controller's acceptance filters would.
+  // The newest frame sent with this id (id 0 when none among the last 64).
+  hal::CanFrame last_with(std::uint32_t id) const {
+    for (std::uint32_t k = 0; k < sent && k < log.size(); ++k) {
+      const hal::CanFrame& f = log[(sent - 1 - k) % log.size()];
+      if (f.id == id) return f;
+    }
+    return hal::CanFrame{};
+  }
+  bool accepts(std::uint32_t id) const {
+    hal::CanFrame f;
+    f.id = id;
+    return hal::can_filter_accepts(std::span<const hal::CanFilter>(filters.data(), n_filters), f);
+  }
   void push(const hal::CanFrame& f) {
     rx[(head + count) % rx.size()] = f;
     ++count;
   }
-  hal::IoResult send(const hal::CanFrame&) {
+  hal::IoResult send(const hal::CanFrame& f) {
+    log[sent % log.size()] = f;
     ++sent;
     return hal::IoResult::Ok;
   }
@@ -38,7 +56,11 @@ struct FakeCan {
     --count;
     return hal::IoResult::Ok;
   }
-  hal::IoResult set_filters(std::span<const hal::CanFilter>) { return hal::IoResult::Ok; }
+  hal::IoResult set_filters(std::span<const hal::CanFilter> fs) {
+    n_filters = fs.size();
+    for (std::size_t i = 0; i < fs.size() && i < filters.size(); ++i) filters[i] = fs[i];
+    return hal::IoResult::Ok;
+  }
   hal::CanStatus status() const { return st; }
 };
 struct FakeLink {
@@ -169,6 +191,44 @@ TEST(CellRuntime, CanFaultWatchFromThePortStatus) {
   f.can.st.state = hal::CanBusState::BusOff;
   f.rt.poll_can();
   CHECK(f.rt.faults().latched() == Fault::CanBusOff);  // latching (retract)
+}
+
+// Issue 16: after 0x2F00 = 0x11 and an NMT reset communication the heartbeat came on 0x711 but the
+// port's filters still took 0x610 only, so SDO to 0x611 timed out. The filters follow the node ID
+// the node took, whichever path changed it.
+TEST(CellRuntime, FiltersFollowANodeIdTakenAtResetCommunication) {
+  auto p = make();
+  Fixture& f = *p;
+  CHECK(f.rt.boot());
+  CHECK(f.can.accepts(0x610));
+  CHECK(!f.can.accepts(0x611));
+  hal::CanFrame w;
+  w.id = 0x610;
+  w.dlc = 8;
+  w.data = {0x2F, 0x00, 0x2F, 0x00, 0x11, 0, 0, 0};  // 0x2F00:00 = 0x11 (taken at the next reset)
+  f.can.push(w);
+  f.rt.poll_can();
+  f.rt.tick();
+  UNSIGNED_LONGS_EQUAL(0x60, f.can.last_with(0x590).data[0]);  // accepted
+  CHECK(f.can.accepts(0x610));  // not yet: the ID changes at the reset
+  hal::CanFrame nmt;
+  nmt.id = 0x000;
+  nmt.dlc = 2;
+  nmt.data[0] = 0x82;  // reset communication
+  nmt.data[1] = 0x10;
+  f.can.push(nmt);
+  f.rt.poll_can();
+  f.rt.tick();
+  CHECK(f.can.accepts(0x611));
+  CHECK(!f.can.accepts(0x610));
+  f.can.push(sdo_upload(0x1017));  // to 0x610: not ours any more
+  hal::CanFrame r = sdo_upload(0x1017);
+  r.id = 0x611;
+  f.can.push(r);
+  const std::uint32_t before = f.can.sent;
+  f.rt.poll_can();
+  UNSIGNED_LONGS_EQUAL(0x4B, f.can.last_with(0x591).data[0]);  // answered on the new ID (2-byte upload)
+  for (std::uint32_t k = before; k < f.can.sent; ++k) CHECK(f.can.log[k % f.can.log.size()].id != 0x590);  // none on the old
 }
 
 // 250 SDO requests queued ahead of the robot's packet: the packet is answered in the same call
