@@ -52,7 +52,7 @@ runtime::RuntimeOptions Daemon::runtime_options() {
 Daemon::Daemon(const Options& o)
     : opt_(o),
       store_(o.param_file),
-      watchdog_(o.watchdog_device, o.param_file + ".watchdog"),
+      watchdog_(o.watchdog_device, o.param_file + ".watchdog", o.watchdog_software),
       rt_(can_, udp_, clock_, store_, watchdog_, runtime_options()),
       stats_(4000, 2000) {}
 

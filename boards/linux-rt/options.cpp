@@ -87,8 +87,9 @@ ParseResult apply(const std::string& key, const std::string& value, const std::s
     if (value != "yes" && value != "no") return fail(origin, key, value, "expected yes or no");
     o.realtime = value == "yes";
   } else if (key == "watchdog") {
-    if (value.empty()) return fail(origin, key, value, "expected a device path or 'none'");
-    o.watchdog_device = value == "none" ? "" : value;
+    if (value.empty()) return fail(origin, key, value, "expected a device path, 'software' or 'none'");
+    o.watchdog_device = value == "none" || value == "software" ? "" : value;
+    o.watchdog_software = value != "none";
   } else if (key == "watchdog-timeout-ms") {
     if (!parse_uint(value, 60000, v) || v < 10) return fail(origin, key, value, "expected 10..60000");
     o.watchdog_timeout_ms = static_cast<std::uint32_t>(v);
@@ -206,7 +207,8 @@ dual fuzzy PID contact-force control. Every option can also be given in a config
   --rt-priority N            SCHED_FIFO priority 1..99, 0 = none (default 80)
   --cpu N|none               pin the process to CPU N (default none)
   --no-realtime              no mlockall, SCHED_FIFO or CPU pinning (desk runs)
-  --watchdog DEV|none        watchdog device (default /dev/watchdog; falls back to software)
+  --watchdog DEV|software|none  watchdog device (default /dev/watchdog; falls back to software);
+                             software: the software watchdog only; none: no watchdog (desk, tests)
   --watchdog-timeout-ms N    10..60000 (default 1000)
   --stats-interval-s N       print loop statistics every N s (default 0: on SIGUSR1 only)
   --stop-robot-on-exit yes|no  last reply on SIGTERM/SIGINT carries <Stop>1</Stop> (default yes)
@@ -228,7 +230,8 @@ std::string describe(const Options& o) {
     << o.rsi_bind.port << " robot=" << hal::format_ipv4(o.robot.ipv4) << ":" << o.robot.port << " cycle-us=" << o.cycle_us
     << " sen-type=" << o.sen_type << " param-file=" << o.param_file << " realtime=" << (o.realtime ? "yes" : "no")
     << " rt-priority=" << o.rt_priority << " cpu=" << o.cpu
-    << " watchdog=" << (o.watchdog_device.empty() ? "none" : o.watchdog_device) << "/" << o.watchdog_timeout_ms << "ms";
+    << " watchdog=" << (!o.watchdog_device.empty() ? o.watchdog_device : o.watchdog_software ? "software" : "none") << "/"
+    << o.watchdog_timeout_ms << "ms";
   return s.str();
 }
 

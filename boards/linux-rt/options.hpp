@@ -27,7 +27,8 @@ struct Options {
   int rt_priority = 80;                    // SCHED_FIFO; 0 = leave the scheduler alone
   int cpu = -1;                            // pin to this CPU; -1 = no pinning
   bool realtime = true;                    // false: no mlockall / SCHED_FIFO / affinity at all
-  std::string watchdog_device = "/dev/watchdog";  // "none": software watchdog only
+  std::string watchdog_device = "/dev/watchdog";  // "": no device (--watchdog software or none)
+  bool watchdog_software = true;                  // the fallback without a device (--watchdog none: false)
   std::uint32_t watchdog_timeout_ms = 1000;
   std::uint32_t stats_interval_s = 0;      // 0: statistics only on SIGUSR1
   bool stop_robot_on_exit = true;          // the last reply carries <Stop>1</Stop>

@@ -15,8 +15,8 @@
 
 namespace bf::hal {
 
-LinuxWatchdog::LinuxWatchdog(std::string device, std::string marker)
-    : device_(std::move(device)), marker_(std::move(marker)) {}
+LinuxWatchdog::LinuxWatchdog(std::string device, std::string marker, bool software)
+    : device_(std::move(device)), marker_(std::move(marker)), software_(software) {}
 
 LinuxWatchdog::~LinuxWatchdog() { stop(); }
 
@@ -35,7 +35,12 @@ bool LinuxWatchdog::start(std::uint32_t timeout_ms) {
       mode_ = Mode::Device;
       return true;
     }
-    note_ = device_ + ": " + std::strerror(errno) + "; using the software watchdog";
+    note_ = device_ + ": " + std::strerror(errno) + (software_ ? "; using the software watchdog" : "; no watchdog");
+  }
+  if (!software_) {
+    mode_ = Mode::None;
+    if (note_.empty()) note_ = "no watchdog (--watchdog none): nothing restarts a stuck daemon";
+    return true;
   }
   if (!marker_.empty() && ::access(marker_.c_str(), F_OK) == 0) {
     reset_cause_ = true;
@@ -57,7 +62,10 @@ void LinuxWatchdog::monitor() {
   const auto period = std::chrono::nanoseconds(timeout_ns_ / 4 ? timeout_ns_ / 4 : 1);
   const MonotonicClock clock;
   while (!stop_.load()) {
-    std::this_thread::sleep_for(period);
+    {
+      std::unique_lock<std::mutex> lk(m_);
+      if (cv_.wait_for(lk, period, [this] { return stop_.load(); })) return;  // stop(): at once
+    }
     if (clock.now_ns() - last_kick_ns_.load(std::memory_order_relaxed) <= timeout_ns_) continue;
     if (!marker_.empty()) {
       if (FILE* f = std::fopen(marker_.c_str(), "w")) {
@@ -81,7 +89,11 @@ void LinuxWatchdog::stop() {
     ::close(fd_);
     fd_ = -1;
   } else if (mode_ == Mode::Software) {
-    stop_.store(true);
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      stop_.store(true);
+    }
+    cv_.notify_all();
     if (thread_.joinable()) thread_.join();
   }
   mode_ = Mode::Stopped;
