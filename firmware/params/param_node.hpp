@@ -348,7 +348,8 @@ class ParamNode {
     if (v > row.max) return canopen::Abort::ValueTooHigh;
     if (v < row.min) return canopen::Abort::ValueTooLow;
     switch (row.index) {
-      case 0x1003:  // only "write 0 to sub 0" exists (min = max = 0)
+      case 0x1003:  // only "write 0 to sub 0" exists; CiA 301: any other value is 0x06090030
+        if (v != 0) return canopen::Abort::InvalidValue;
         history_count_ = 0;
         return canopen::Abort::None;
       case 0x1010:

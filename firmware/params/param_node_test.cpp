@@ -323,7 +323,8 @@ TEST(ParamNode, CorruptStoreAtBootIsReported) {
   UNSIGNED_LONGS_EQUAL(0, write32(0x1010, 1, kSaveSignature));
   UNSIGNED_LONGS_EQUAL(0, read(0x1001, 0));
   // Clearing the history: write 0 to sub 0; anything else is refused.
-  UNSIGNED_LONGS_EQUAL(0x06090031, write8(0x1003, 0, 1));
+  UNSIGNED_LONGS_EQUAL(0x06090030, write8(0x1003, 0, 1));  // CiA 301: invalid value, for 1..8 too
+  UNSIGNED_LONGS_EQUAL(0x06090031, write8(0x1003, 0, 9));  // above the table range
   UNSIGNED_LONGS_EQUAL(0, write8(0x1003, 0, 0));
   UNSIGNED_LONGS_EQUAL(0, read(0x1003, 0));
 }

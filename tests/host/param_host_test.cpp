@@ -148,6 +148,17 @@ TEST(ParamEds, DescribesEveryEntry) {
     std::snprintf(dt, sizeof dt, "0x%04X", cia_type_code(e.row->type));
     STRCMP_EQUAL(dt, s.at("DataType").c_str());
     STRCMP_EQUAL(std::string(access_name(e.row->access)).c_str(), s.at("AccessType").c_str());
+    // CiA 306 (as lely-core's dcfchk checks it): a numeric default lies within its limits, for
+    // every entry (issue 16: 0x2011..0x2014 had default 0 and LowLimit 1).
+    if (e.row->type != PType::Str && e.row->type != PType::Bool && s.count("LowLimit") != 0 &&
+        s.at("DefaultValue").find('$') == std::string::npos) {
+      const long long d = std::stoll(s.at("DefaultValue"), nullptr, 0);
+      const bool u32 = e.row->type == PType::U32 || e.row->unit == "bits";
+      const long long lo = u32 ? static_cast<long long>(std::stoull(s.at("LowLimit"), nullptr, 0)) : std::stoll(s.at("LowLimit"), nullptr, 0);
+      const long long hi = u32 ? static_cast<long long>(std::stoull(s.at("HighLimit"), nullptr, 0)) : std::stoll(s.at("HighLimit"), nullptr, 0);
+      CHECK_TEXT(d >= lo && d <= hi, (sec + ": DefaultValue " + s.at("DefaultValue") + " outside " + s.at("LowLimit") + ".." +
+                                      s.at("HighLimit")).c_str());
+    }
     if (e.row->source == Source::Config && e.row->type == PType::Str) {
       STRCMP_EQUAL("ImFree", s.at("DefaultValue").c_str());
     } else if (e.row->source == Source::Config) {
@@ -167,6 +178,7 @@ TEST(ParamEds, DescribesEveryEntry) {
     }
   }
   STRCMP_EQUAL("0x8", ini.at("1003").at("ObjectType").c_str());
+  STRCMP_EQUAL("8", ini.at("1003sub0").at("HighLimit").c_str());  // the device reports 0..8 entries
   STRCMP_EQUAL("0x9", ini.at("1018").at("ObjectType").c_str());
   STRCMP_EQUAL("$NODEID+0x40000180", ini.at("1800sub1").at("DefaultValue").c_str());
 }
