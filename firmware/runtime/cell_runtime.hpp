@@ -366,11 +366,27 @@ class CellRuntime {
   // corrects is a fault either way. (This used to return first on a silence past the session gap;
   // with gap_cycles equal to the limit, which validate() accepts, the fault then never came and
   // the cell stayed in FORCE without a robot: found on the emulated MCU, run-cell-node.sh faults.)
+  // A motion needs the robot: no packet for rsi_missing_limit_cycles while correcting is
+  // RsiPacketsMissing (206, Hold). A motion commanded with no robot packet since it began (an
+  // approach before RSI_ON, a retract after the robot left) gets the session gap instead
+  // (rsi.session_gap_cycles: the robot may be just starting), then the same fault: the cell never
+  // stays in APPROACH or RETRACT for good, and an NMT reset waiting for the motion gets its turn.
   void watch_rsi_gap(std::uint64_t now) {
-    if (!have_packet_ || gap_reported_ || now <= last_packet_ns_) return;
-    const std::uint64_t cycles = (now - last_packet_ns_) / (std::uint64_t{cfg().cycle_us} * 1000u);
-    if (cycles > cfg().rsi_missing_limit_cycles && app::correcting(loop_.sm)) {
-      app::on_rsi_gap(cfg(), loop_, static_cast<std::uint32_t>(cycles));
+    const bool moving = app::correcting(loop_.sm);
+    if (moving && !was_correcting_) {
+      motion_start_ns_ = now;
+      gap_reported_ = false;
+    }
+    was_correcting_ = moving;
+    if (!moving || gap_reported_) return;
+    const bool packet_since_start = have_packet_ && last_packet_ns_ >= motion_start_ns_;
+    const std::uint64_t since = packet_since_start ? last_packet_ns_ : motion_start_ns_;
+    if (now <= since) return;
+    const std::uint64_t cycles = (now - since) / (std::uint64_t{cfg().cycle_us} * 1000u);
+    const std::uint64_t limit = packet_since_start ? cfg().rsi_missing_limit_cycles
+                                                   : std::max<std::uint64_t>(cfg().rsi_missing_limit_cycles, cfg().rsi.session.gap_cycles);
+    if (cycles > limit) {
+      app::on_rsi_gap(cfg(), loop_, static_cast<std::uint32_t>(cycles > 0xFFFFFFFFu ? 0xFFFFFFFFu : cycles));
       gap_reported_ = true;
     }
   }
@@ -470,6 +486,8 @@ class CellRuntime {
   bool have_pose_ = false;
   bool have_packet_ = false;
   bool gap_reported_ = false;
+  bool was_correcting_ = false;
+  std::uint64_t motion_start_ns_ = 0;
   std::uint64_t last_packet_ns_ = 0;
   hal::CanStatus last_can_{};
   bool stopping_ = false, stop_robot_ = true, stop_sent_ = false;

@@ -231,6 +231,32 @@ TEST(CellRuntime, FiltersFollowANodeIdTakenAtResetCommunication) {
   for (std::uint32_t k = before; k < f.can.sent; ++k) CHECK(f.can.log[k % f.can.log.size()].id != 0x590);  // none on the old
 }
 
+// Issue 16: `cmd approach` with no robot connected was accepted and the cell stayed in APPROACH
+// (then RETRACT) for good, and an NMT reset waited for that motion without a bound. A motion with
+// no robot packet since it began ends with RsiPacketsMissing after the session gap.
+TEST(CellRuntime, AMotionWithoutARobotFaultsAfterTheSessionGap) {
+  auto p = make();
+  Fixture& f = *p;
+  CHECK(f.rt.boot());
+  f.rt.tick();
+  CHECK(f.rt.command(app::Command{app::CommandKind::Enable, app::q16::one()}));
+  CHECK(f.rt.command(app::Command{app::CommandKind::Approach, {}}));
+  f.rt.tick();
+  CHECK(f.rt.loop_state().sm.state == app::CellState::Approach);
+  const std::uint64_t cycle_ns = std::uint64_t{f.rt.config().cycle_us} * 1000u;
+  const std::uint64_t gap = f.rt.config().rsi.session.gap_cycles;
+  f.clock.t += gap * cycle_ns;  // within the session gap: the robot may be starting
+  f.rt.tick();
+  CHECK(f.rt.loop_state().sm.state == app::CellState::Approach);
+  f.clock.t += 2 * cycle_ns;
+  f.rt.tick();
+  CHECK(f.rt.loop_state().sm.state == app::CellState::Fault);
+  CHECK(f.rt.faults().latched() == Fault::RsiPacketsMissing);
+  CHECK(!f.rt.loop_state().sm.fault_retracting);  // Hold: nothing to move without the robot
+  CHECK(f.rt.command(app::Command{app::CommandKind::Reset, {}}));  // and the PLC can reset it
+  CHECK(f.rt.loop_state().sm.state == app::CellState::Idle);
+}
+
 // 250 SDO requests queued ahead of the robot's packet: the packet is answered in the same call
 // after at most kCanBeforeStep frames; the rest waits for poll_can(), at most kMaxCanFrames per call.
 TEST(CellRuntime, RobotReplyBeforeAnSdoFlood) {

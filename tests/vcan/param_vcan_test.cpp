@@ -126,7 +126,12 @@ TEST(ParamOverVcan, RawFramesAndTheTool) {
   d.stop();
   // Restart: the saved 18.5 N comes back (the unsaved 19 N does not).
   Daemon d2(ifname, file);
-  LONGS_EQUAL_TEXT(0, tool(ifname, {"get", "cell.f_ref_n"}, out), (out + "daemon:\n" + d2.log).c_str());
+  const int rc_get = tool(ifname, {"get", "cell.f_ref_n"}, out);  // first: the message below shows its output
+  if (rc_get != 0) {
+    std::string line;
+    while (d2.child->read_line(line, 500)) d2.log += line + "\n";  // what the daemon said since
+  }
+  LONGS_EQUAL_TEXT(0, rc_get, (out + "daemon:\n" + d2.log).c_str());
   CHECK_TEXT(out.find("cell.f_ref_n = 18.5 N") != std::string::npos, out.c_str());
   d2.stop();
 }
