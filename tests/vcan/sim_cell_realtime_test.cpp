@@ -91,15 +91,16 @@ TEST(SimCellRealtime, ShortPassAgainstBeltforcedHoldsTheForce) {
   // tens or hundreds of ms on a loaded host, or runs at a fraction of its speed for seconds. Two
   // measures of the emulator's own timing, not beltforced's, tell such a machine: the stall watch
   // (a top-priority 2 ms sleeper) saw more than 100 ms (8 robot cycles) without the CPU, or the
-  // robot emulator itself could not send on time (its own slips) in more than 1 % of the cycles
-  // (a good run: 0-2 of ~380). On such a machine beltforced (below the emulators) answers late,
+  // robot emulator itself could not send on time (its own slips) in more than 5 % of the cycles
+  // (quiet machine, emulators at FIFO 40 above beltforced at 30 on the one vCPU: 4-6 of ~376 in
+  // consecutive runs; a slip delays a send, it loses no correction: those are the late replies). On such a machine beltforced (below the emulators) answers late,
   // and with more than 10 % of the cycles late (HOLDON=0: each a lost correction) the pass itself
   // is no verdict either (the total correction then runs away: fault 302). Such a run is
   // repeated, up to 3 times. Every assertion below holds on the first run that was neither; when
   // all 3 were, only what no slowness excuses is asserted (beltforced ran and stopped cleanly, no
   // hang), and the test says so. Late replies while the emulator kept time fail the test: that is
   // the product's slowness.
-  constexpr double kStallMs = 100.0, kSlipShare = 0.01, kLateShare = 0.10;
+  constexpr double kStallMs = 100.0, kSlipShare = 0.05, kLateShare = 0.10;
   const std::string k = "dual-sg.";
   Attempt a;
   bool disturbed = true, emulator_slow_once = false;
