@@ -238,7 +238,9 @@ void Daemon::print_status() const {
   const auto& as = rt_.driver().stats();
   const hal::CanStatus cs = can_.status();
   const runtime::RuntimeCounters& n = rt_.counters();
-  std::printf("%s", stats_.report().c_str());
+  std::array<char, LoopStats::kReportBytes> report{};  // on the stack: no allocation on the loop's thread
+  (void)stats_.report(report);
+  std::fputs(report.data(), stdout);
   std::printf("tick: period_us=%llu ticks=%llu missed=%llu\n", static_cast<unsigned long long>(tick_.period_ns() / 1000u),
               static_cast<unsigned long long>(tick_.ticks()), static_cast<unsigned long long>(tick_.missed()));
   // rx_errors: socket errors and datagrams longer than the link's 1536-byte buffer (dropped whole)

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 
 namespace bf::linuxrt {
@@ -37,7 +39,10 @@ class LoopStats {
   const LoopTelemetry& telemetry() const { return t_; }
   // Smallest bin edge below which at least fraction q of the replies fell (an upper bound).
   std::uint32_t percentile_us(double q) const;
-  std::string report() const;  // multi-line, for SIGUSR1
+  // The multi-line report (SIGUSR1, the periodic status, the final figures) written into `out`
+  // (NUL-terminated, cut to fit): no allocation, it runs on the real-time thread. kReportBytes holds it.
+  static constexpr std::size_t kReportBytes = 1024;
+  std::size_t report(std::span<char> out) const;
 
  private:
   std::uint32_t cycle_us_, budget_us_;

@@ -140,7 +140,14 @@ TEST(BeltforcedLoopStats, HistogramLateRepliesAndGaps) {
   UNSIGNED_LONGS_EQUAL(1, s.telemetry().gaps);
   UNSIGNED_LONGS_EQUAL(2, s.telemetry().missed_cycles);
   UNSIGNED_LONGS_EQUAL(4000, s.telemetry().interval_min_us);
-  CHECK(s.report().find("late_replies=1") != std::string::npos);
+  std::array<char, LoopStats::kReportBytes> buf{};
+  const std::size_t n = s.report(buf);
+  const std::string text(buf.data(), n);
+  CHECK(text.find("late_replies=1") != std::string::npos);
+  CHECK(text.find("p50<=") != std::string::npos && text.back() == '\n');
+  std::array<char, 40> small{};  // cut to fit, terminated
+  LONGS_EQUAL(39, s.report(small));
+  LONGS_EQUAL(0, small[39]);
 }
 
 TEST(BeltforcedLoopStats, HugeLatencyLandsInTheOpenBin) {
