@@ -16,6 +16,10 @@ include(cmake/Layers.cmake)
 option(BF_HOST "Build host parts (HAL linux/virtual, host tools, tests)" ON)
 option(BF_BENCHMARKS "Build Google Benchmark programs" OFF)
 set(BF_BOARD "" CACHE STRING "Board image to build (boards/<name>), empty for none")
+option(BF_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(BF_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in every library
+endif()
 
 # The portable core: builds for every target.
 add_subdirectory(firmware)
@@ -30,4 +34,8 @@ endif()
 
 if(BF_BOARD)
   add_subdirectory(boards/${BF_BOARD})
+endif()
+
+if(BF_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -17,6 +17,8 @@ PACKAGES=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm dpkg-dev
   # plots and measurement
   gnuplot-nox valgrind
+  # coverage-guided fuzzing (tests/fuzz, scripts/fuzz.sh)
+  clang-14 libfuzzer-14-dev
 )
 
 SUDO=""

@@ -2,7 +2,7 @@
 # Runs every test beltforce has, the way CI does, on a fresh Debian 12 machine:
 #   set-up, host build + unit tests, the same tests under ASan/UBSan, the Cortex-M7 build,
 #   the SocketCAN suites inside the vcan VM (standard and PREEMPT_RT kernels), the on-target
-#   suites under qemu-system-arm, and the generated-files drift check.
+#   suites under qemu-system-arm, the generated-files drift check and a short run of the fuzzers.
 # Each step is reported; the last line counts steps passed and failed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -34,6 +34,8 @@ release_cost() {  # exact x86 instruction cost of one full controller step, -O2,
 }
 step "x86 instructions per controller step (release, callgrind, <= 1000)" release_cost
 [ -x scripts/check-generated.sh ] && step "generated docs/EDS match the parameter table" scripts/check-generated.sh
+fuzz_short() { scripts/fuzz.sh --replay && scripts/fuzz.sh "${BF_FUZZ_SECONDS:-10}"; }  # corpus replay, then 10 s a target
+[ -x scripts/fuzz.sh ] && step "fuzzers (libFuzzer, ASan + UBSan): corpus replay + ${BF_FUZZ_SECONDS:-10} s each" fuzz_short
 [ -x tests/vm/run-vcan-suites.sh ] && step "vcan suites in VM (Debian kernel)" tests/vm/run-vcan-suites.sh amd64
 [ -x tests/vm/run-vcan-suites.sh ] && step "vcan suites in VM (PREEMPT_RT kernel)" tests/vm/run-vcan-suites.sh rt-amd64
 [ -x boards/qemu-mps2-an500/run-target-tests.sh ] && step "on-target tests (Cortex-M7, qemu mps2-an500)" boards/qemu-mps2-an500/run-target-tests.sh

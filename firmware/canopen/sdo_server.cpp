@@ -36,7 +36,7 @@ bool SdoServer::upload_segment(const hal::CanFrame& rx, hal::CanFrame& tx) {
   tx = hal::CanFrame{};
   tx.id = tx_cob_id();
   tx.dlc = 8;
-  tx.data[0] = static_cast<std::uint8_t>((t << 4) | ((7u - n) << 1) | (last ? 1u : 0u));
+  tx.data[0] = static_cast<std::uint8_t>((static_cast<unsigned>(t) << 4) | ((7u - n) << 1) | (last ? 1u : 0u));
   for (std::uint32_t i = 0; i < n; ++i) tx.data[1 + i] = buf_[pos_ + i];
   pos_ += n;
   toggle_ ^= 1u;

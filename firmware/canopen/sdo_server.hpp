@@ -166,7 +166,7 @@ bool SdoServer::download_segment(const hal::CanFrame& rx, Od& od, hal::CanFrame&
   tx = hal::CanFrame{};
   tx.id = tx_cob_id();
   tx.dlc = 8;
-  tx.data[0] = static_cast<std::uint8_t>(0x20u | (t << 4));
+  tx.data[0] = static_cast<std::uint8_t>(0x20u | (static_cast<unsigned>(t) << 4));
   return true;
 }
 

@@ -170,6 +170,12 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
   CHECK(r.open(hal::Endpoint{kLoopback, 0}));
   std::atomic<bool> sending{true};
   std::thread robot_side([&] {
+    // the robot is separate hardware, as in run_udp above: at the emulators' priority, or on a
+    // loaded emulator the sensor thread (FIFO 40) and beltforced (FIFO 30) left this sender no
+    // CPU for the daemon's 250 ms safe-stop grace ("no reply around SIGTERM", seen once)
+    sched_param sp{};
+    sp.sched_priority = emu::kEmulatorFifoPriority;
+    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
     emu::RobotEmulator again(rc);
     while (sending) {
       const std::string pkt = again.next_packet();
