@@ -27,12 +27,14 @@ cmake --build "$BUILD" -j "${JOBS:-$(nproc)}" --target vcan_tests vcan_latency_b
 # so a run that never ends shows the test it was in), then the benchmarks (figures only, never gating):
 # the vcan frame latency, and the RSI reply latency through beltforced next to a bare UDP echo
 # (issue 5; ${BF_RSI_PACKETS:-10000} packets per path and phase at 4 ms: about 40 s per phase, idle + loaded,
-# more when the emulated robot slips; BF_RSI_PACKETS=0 skips it)
+# more when the emulated robot slips; BF_RSI_PACKETS=0 skips it). --rt 30 (BF_RSI_RT): the robot and
+# beltforced at FIFO 30, its sensor thread at 40, all below the guest's interrupt threads (at the
+# tool's default 80/90 its sensor thread took half the one vCPU above them and vm_guard had to stop it)
 G=$BUILD/bin/vm_guard
 GUEST="echo \"guest: \$(uname -a)\"; $G 600 'vcan suites (ctest -L vcan)' -- ctest --test-dir $BUILD -L vcan -V --timeout 580 || exit \$?; \
 if [ -x $BUILD/bin/vcan_latency_bench ]; then $G 90 vcan_latency_bench -- $BUILD/bin/vcan_latency_bench --frames ${BF_BENCH_FRAMES:-10000} vcan0; fi; \
 if [ ${BF_RSI_PACKETS:-10000} -gt 0 ] && [ -x $BUILD/bin/rsi_latency ]; then \
-  $G 300 rsi_latency -- $BUILD/bin/rsi_latency --beltforced $BUILD/bin/beltforced --can vcan0 --packets ${BF_RSI_PACKETS:-10000} || \
+  $G 300 rsi_latency -- $BUILD/bin/rsi_latency --beltforced $BUILD/bin/beltforced --can vcan0 --packets ${BF_RSI_PACKETS:-10000} --rt ${BF_RSI_RT:-30} || \
   echo \"run-vcan-suites: rsi_latency failed (figure only, not gating)\"; fi"
 
 if ip link show vcan0 >/dev/null 2>&1; then

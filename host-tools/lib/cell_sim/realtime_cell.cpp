@@ -155,6 +155,11 @@ struct FaultWatch {
   std::uint32_t abort = 0xFFFFFFFF;
   app::CellState state_at_write = app::CellState::Idle, state_at_done = app::CellState::Idle;
   bool faulted_after_write = false;
+  // A PLC resends a request whose answer did not come (a frame lost on the tunnel), as it does for
+  // its commands: after 0.3 s, at most 3 times (the four requests are idempotent).
+  hal::CanFrame request{};
+  double sent_at_s = 0;
+  int tries = 0;
 };
 
 std::uint16_t command_index(app::CommandKind k) {
@@ -492,22 +497,37 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
       fw.correction_at_fault = tel.correction_mm;
     }
     if (fw.phase >= 3 && fw.phase < 5 && (tel.state == app::CellState::Fault || tel.latched != 0)) fw.faulted_after_write = true;
-    if (!fw.has_reply) return;
+    auto request = [&](const hal::CanFrame& req) {
+      fw.request = req;
+      fw.sent_at_s = now_s();
+      fw.tries = 1;
+      (void)plc.send(req);
+    };
+    if (!fw.has_reply) {
+      if (fw.phase >= 1 && fw.phase <= 4 && fw.tries > 0 && fw.tries < 4 && now_s() > fw.sent_at_s + 0.3) {
+        std::fprintf(stderr, "sim cell: no SDO answer for 0x%04X (refused-write step %d): resent at t=%.3f s\n",
+                     le16(fw.request.data, 1), fw.phase, now_s());
+        (void)plc.send(fw.request);
+        fw.sent_at_s = now_s();
+        ++fw.tries;
+      }
+      return;
+    }
     fw.has_reply = false;
     const hal::CanFrame& f = fw.reply;
     const unsigned idx = le16(f.data, 1);
     const bool upload = (f.data[0] & 0xE0) == 0x40;
     if (fw.phase == 1 && idx == 0x2204 && upload) {
       fw.before = le32(f.data, 4);
-      (void)plc.send(sdo_write_u32(node, 0x2000, params::kUnlockSignature));  // a PLC unlocks first, as for any write
+      request(sdo_write_u32(node, 0x2000, params::kUnlockSignature));  // a PLC unlocks first, as for any write
       fw.phase = 2;
     } else if (fw.phase == 2 && idx == 0x2000) {
-      (void)plc.send(sdo_write_u32(node, 0x2204, static_cast<std::uint32_t>(fx::q16::from_int(3).raw())));
+      request(sdo_write_u32(node, 0x2204, static_cast<std::uint32_t>(fx::q16::from_int(3).raw())));
       fw.phase = 3;
     } else if (fw.phase == 3 && idx == 0x2204) {
       fw.abort = f.data[0] == 0x80 ? static_cast<std::uint32_t>(le32(f.data, 4)) : 0u;
       fw.state_at_write = tel.state;
-      (void)plc.send(sdo_upload(node, 0x2204));
+      request(sdo_upload(node, 0x2204));
       fw.phase = 4;
     } else if (fw.phase == 4 && idx == 0x2204 && upload) {
       fw.after = le32(f.data, 4);
@@ -589,7 +609,10 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
         if constexpr (tunnel) (void)plc.report_bus_state(hal::CanBusState::BusOff);  // the bridge's controller state
         else inject_bus_off(o.can_interface);
       } else if (o.fault_kind == "refused-write") {
-        (void)plc.send(sdo_upload(node, 0x2204));
+        fw.request = sdo_upload(node, 0x2204);
+        fw.sent_at_s = now_s();
+        fw.tries = 1;
+        (void)plc.send(fw.request);
         fw.phase = 1;
       } else sensor_silent = true;
       std::fprintf(stderr, "sim cell: %s from t=%.3f s\n", o.fault_kind == "sensor-silent" ? "sensor silent" : o.fault_kind.c_str(), now_s());
