@@ -53,12 +53,12 @@ boot() {  # boot LOG: the board on the flash file; waits for its banner
   sleep 0.7  # the bridge greets the board every 0.5 s: then the board answers it
 }
 stop_board() { kill "$QPID" 2>/dev/null || true; wait "$QPID" 2>/dev/null || true; QPID=; }
-# beltforce param; tried again (at most 3 times) when an SDO answer did not come: a frame can be
+# beltforce param; tried again (at most 5 times in all) when an SDO answer did not come: a frame can be
 # lost on the tunnel when the host is loaded (the LAN9118 model's FIFO, slirp), as on a real bus
 # a PLC retries. The commands used here are idempotent (get, unlock, set, save).
 param() {
   local out rc
-  for attempt in 1 2 3; do
+  for attempt in 1 2 3 4 5; do
     out=$(timeout 30 "$BELTFORCE" param --can udp:127.0.0.1:$BRIDGE --timeout 2000 "$@" 2>&1) && rc=0 || rc=$?
     [ $rc = 0 ] && { printf '%s\n' "$out"; return 0; }
     grep -q "timed out" <<<"$out" || break

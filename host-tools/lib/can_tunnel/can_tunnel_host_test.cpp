@@ -196,7 +196,9 @@ TEST(CanTunnelHost, ParamCliReadsAndWritesTheNodeBehindTheBridge) {
     }
   });
   std::string out;
-  const std::string cli = std::string(BF_BIN_DIR) + "/beltforce param --can " + spec;
+  // SDO timeout 5 s, not the tool's 1 s: on a loaded CI machine the device thread can be late
+  // (a node that never answers still fails)
+  const std::string cli = std::string(BF_BIN_DIR) + "/beltforce param --timeout 5000 --can " + spec;
   const int rc = run_cli(cli + " get cell.f_ref_n then set cell.f_ref_n 20 then get cell.f_ref_n", out);
   stop = true;
   device.join();
