@@ -5,7 +5,7 @@
 #   1. the board tares in free air, then the host applies 20 N (Fz) / 5 N (Fx) at 2.0 s: 2500
 #      tared samples at the product's 1 kHz poll, every one trusted, no fault latched; the means
 #      over the last 625 are within 0.3 N of the load
-#   2. a sensor that stops answering after 1.5 s: the board latches fault 101 (sensor_timeout)
+#   2. a sensor that stops answering 3 s after its start: the board latches fault 101 (sensor_timeout)
 #   run-can-tunnel-ati.sh ATI_NODE_ELF BELTFORCE_BIN
 # Exit: 0 pass, 1 fail, 77 skipped. One QEMU at a time; every wait bounded; the processes
 # started here are stopped by their PIDs on exit.
@@ -64,7 +64,10 @@ run_once load 2500 0
 near "$(field load fz_mn)" 20000 300 || fail "load: Fz mean $(field load fz_mn) mN, want 20000 +- 300"
 near "$(field load fx_mn)" 5000 300 || fail "load: Fx mean $(field load fx_mn) mN, want 5000 +- 300"
 
-run_once silent 100000 1.0
+# the sensor answers for 3 s from its start, then falls silent: the board (booted after it) must
+# have started the driver before (with 1 s a board that booted late on a loaded host found the
+# sensor silent already and rightly latched 106, start-up failed, instead)
+run_once silent 100000 3.0
 grep -q "latched 101" "$DIR/silent-qemu.log" || fail "silent sensor: want fault 101 latched"
 [ "$(field silent samples)" -ge 100 ] || fail "silent sensor: samples before the silence expected"
 echo "run-can-tunnel-ati: PASS"
