@@ -27,9 +27,7 @@ double number_arg(const std::string& opt, const std::string& v) {
   char* end = nullptr;
   errno = 0;
   const double d = std::strtod(v.c_str(), &end);
-  bool decimal = !v.empty();
-  for (char c : v) decimal = decimal && ((c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.' || c == 'e' || c == 'E');
-  if (!decimal || end != v.c_str() + v.size() || errno == ERANGE || !std::isfinite(d))
+  if (v.empty() || !decimal_text(v) || end != v.c_str() + v.size() || errno == ERANGE || !std::isfinite(d))
     throw std::invalid_argument(opt + " wants a decimal number, got '" + v + "'");
   return d;
 }

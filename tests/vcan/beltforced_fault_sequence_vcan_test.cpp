@@ -19,16 +19,6 @@
 
 namespace {
 
-std::map<std::string, std::string> keyvalues(const std::string& path) {
-  std::map<std::string, std::string> kv;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    const auto eq = line.find('=');
-    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-  }
-  return kv;
-}
 
 struct StepResult {
   std::string step, fault, reaction, log;
@@ -48,7 +38,7 @@ StepResult run_step(const std::string& ifname, const std::string& kind, int atte
   while (cli.read_line(line, kDeadlineMs)) r.log += line + "\n";
   cli.wait();
   if (cli.timed_out()) FAIL(cli.timeout_report().c_str());
-  const auto kv = keyvalues(out + "/realtime.txt");
+  const auto kv = bf::vcan_test::read_keyvalues(out + "/realtime.txt");
   auto get = [&](const std::string& k) {
     const auto it = kv.find("dual-sg." + k);
     return it == kv.end() ? std::string() : it->second;

@@ -25,16 +25,6 @@
 #include <CppUTest/TestHarness.h>
 
 namespace {
-std::map<std::string, std::string> read_keyvalues(const std::string& path) {
-  std::map<std::string, std::string> kv;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    const auto eq = line.find('=');
-    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-  }
-  return kv;
-}
 }  // namespace
 
 TEST_GROUP(SimCellRealtime) {
@@ -81,7 +71,7 @@ Attempt run_once(const std::string& ifname, int n) {
   if (cli.timed_out()) {
     FAIL((cli.timeout_report() + "beltforced's log (its statistics last):\n" + tail_of(a.out + "/beltforced-dual-sg.log", 30)).c_str());
   }
-  a.kv = read_keyvalues(a.out + "/realtime.txt");
+  a.kv = bf::vcan_test::read_keyvalues(a.out + "/realtime.txt");
   return a;
 }
 }  // namespace

@@ -33,6 +33,7 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -102,6 +103,9 @@ class Child {
 std::vector<int> descendants(int root);
 // Every thread of `pid` to SCHED_OTHER (a real-time hog must not keep the test from running).
 void demote(int pid);
+
+// The `key=value` lines of a file (realtime.txt of `beltforce sim cell --realtime`); empty when missing.
+std::map<std::string, std::string> read_keyvalues(const std::string& path);
 
 // Runs a shell command (a Child of /bin/sh, bounded by timeout_ms), returns its exit status; 124
 // and a message on stderr when it had to be killed.
@@ -283,6 +287,17 @@ inline void demote(int pid) {
     }
     closedir(d);
   }
+}
+
+inline std::map<std::string, std::string> read_keyvalues(const std::string& path) {
+  std::map<std::string, std::string> kv;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return kv;
 }
 
 inline int run(const std::string& cmd, int timeout_ms) {

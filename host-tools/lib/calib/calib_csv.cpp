@@ -46,16 +46,17 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-// Plain decimal notation only: strtod would also take hexadecimal ("0x10" = 16), "inf" and "nan".
+
+
+std::string at(int line) { return "line " + std::to_string(line); }
+
+}  // namespace
+
 bool decimal_text(const std::string& c) {
   for (char ch : c)
     if (!((ch >= '0' && ch <= '9') || ch == '+' || ch == '-' || ch == '.' || ch == 'e' || ch == 'E')) return false;
   return true;
 }
-
-std::string at(int line) { return "line " + std::to_string(line); }
-
-}  // namespace
 
 std::vector<Sample> read_calib_csv(std::istream& in) {
   std::string raw;

@@ -17,4 +17,8 @@ std::vector<Sample> read_calib_csv_file(const std::string& path);
 
 void write_calib_csv(std::ostream& out, const std::vector<Sample>& samples);
 
+// Plain decimal notation only (digits, sign, '.', exponent): strtod would also take hexadecimal
+// ("0x10" = 16), "inf" and "nan". The CSV reader and the calib options use it.
+bool decimal_text(const std::string& c);
+
 }  // namespace bf::calib

@@ -489,6 +489,12 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
   emu::RobotEmulator& robot = world.robot();
   // The scripted fault's progress (called with mu held, after drain_plc): the first FAULT after the
   // injection, and the refused write's SDO exchange one answer at a time.
+  auto request = [&](const hal::CanFrame& req) {  // a refused-write request, resent by watch_fault
+    fw.request = req;
+    fw.sent_at_s = now_s();
+    fw.tries = 1;
+    (void)plc.send(req);
+  };
   auto watch_fault = [&](bool robot_present) {
     if (!fw.fault_seen && tel.state == app::CellState::Fault && o.fault_kind != "refused-write") {
       fw.fault_seen = true;
@@ -497,12 +503,6 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
       fw.correction_at_fault = tel.correction_mm;
     }
     if (fw.phase >= 3 && fw.phase < 5 && (tel.state == app::CellState::Fault || tel.latched != 0)) fw.faulted_after_write = true;
-    auto request = [&](const hal::CanFrame& req) {
-      fw.request = req;
-      fw.sent_at_s = now_s();
-      fw.tries = 1;
-      (void)plc.send(req);
-    };
     if (!fw.has_reply) {
       if (fw.phase >= 1 && fw.phase <= 4 && fw.tries > 0 && fw.tries < 4 && now_s() > fw.sent_at_s + 0.3) {
         std::fprintf(stderr, "sim cell: no SDO answer for 0x%04X (refused-write step %d): resent at t=%.3f s\n",
@@ -609,10 +609,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
         if constexpr (tunnel) (void)plc.report_bus_state(hal::CanBusState::BusOff);  // the bridge's controller state
         else inject_bus_off(o.can_interface);
       } else if (o.fault_kind == "refused-write") {
-        fw.request = sdo_upload(node, 0x2204);
-        fw.sent_at_s = now_s();
-        fw.tries = 1;
-        (void)plc.send(fw.request);
+        request(sdo_upload(node, 0x2204));
         fw.phase = 1;
       } else sensor_silent = true;
       std::fprintf(stderr, "sim cell: %s from t=%.3f s\n", o.fault_kind == "sensor-silent" ? "sensor silent" : o.fault_kind.c_str(), now_s());
