@@ -136,6 +136,7 @@ class ParamNode {
     }
     hal::CanFrame tx;
     if (sdo_.poll(now_ns, tx)) send(tx);
+    flush_emcy();
     watch_faults(st);
     if (nmt_.poll_heartbeat(now_ns, active_.canopen.heartbeat_ms, tx)) send(tx);
     if (boot_emcy_) {
@@ -174,6 +175,8 @@ class ParamNode {
   Fault last_refusal() const { return last_refusal_; }
   std::uint32_t refused_writes() const { return refused_; }
   std::uint32_t store_failures() const { return store_failures_; }
+  std::size_t emcy_waiting() const { return emcy_backlog_n_; }  // refused by the port, sent when it takes them
+  std::uint32_t emcy_lost() const { return emcy_lost_; }        // refused while kHistory were waiting
 
   // ---- canopen::ObjectDictionary ----
   canopen::ObjectInfo info(std::uint16_t index, std::uint8_t sub) const {
@@ -323,7 +326,23 @@ class ParamNode {
     canopen::put_le(std::span<std::uint8_t>(tx.data.data(), 2), emcy_code(f));
     tx.data[2] = error_register();
     canopen::put_le(std::span<std::uint8_t>(tx.data.data() + 3, 2), static_cast<std::uint16_t>(f));
-    send(tx);
+    // Behind the ones still waiting (their order is the faults' order), or now.
+    if (emcy_backlog_n_ != 0 || port_.send(tx) != hal::IoResult::Ok) {
+      if (emcy_backlog_n_ < emcy_backlog_.size()) emcy_backlog_[emcy_backlog_n_++] = tx;
+      else ++emcy_lost_;
+    }
+  }
+
+  // EMCYs the port refused (bus-off, a full transmit queue) go out, in order, once it takes them
+  // again: a fault raised while the controller was bus-off (CanBusOff itself, and what the cell
+  // latched meanwhile) still reaches the PLC with its number after the recovery, rather than only
+  // in 0x1003. At most kHistory wait; later ones are counted in emcy_lost() (0x1003 has them).
+  void flush_emcy() {
+    std::size_t k = 0;
+    while (k < emcy_backlog_n_ && port_.send(emcy_backlog_[k]) == hal::IoResult::Ok) ++k;
+    if (k == 0) return;
+    for (std::size_t j = k; j < emcy_backlog_n_; ++j) emcy_backlog_[j - k] = emcy_backlog_[j];
+    emcy_backlog_n_ -= k;
   }
 
   std::int64_t device_value(const ParamDef& row, std::uint8_t e) const {
@@ -413,6 +432,9 @@ class ParamNode {
   Fault latched_seen_ = Fault::None;
   Fault last_refusal_ = Fault::None;
   std::uint32_t refused_ = 0, store_failures_ = 0, tx_drops_ = 0;
+  std::array<hal::CanFrame, kHistory> emcy_backlog_{};
+  std::size_t emcy_backlog_n_ = 0;
+  std::uint32_t emcy_lost_ = 0;
   std::array<std::uint8_t, kMaxRecord> record_{};
 };
 
