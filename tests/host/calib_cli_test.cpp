@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -61,6 +62,75 @@ TEST(CalibCli, SimulateIdentifyAndWriteParameters) {
   const auto w = dev.find("gravity.weight_n = ");
   CHECK(w != std::string::npos);
   DOUBLES_EQUAL(p.weight_n, std::atof(dev.c_str() + w + 19), 1e-4);  // the device holds what calib found
+}
+
+// Issue 14, part 4: the joint fit is the default, says so, prints a std dev beside each parameter
+// and suggests next poses; --fit linear is the plain fit, without std devs.
+TEST(CalibCli, JointFitByDefaultWithStdDevsAndNextPoses) {
+  std::string out;
+  CHECK_EQUAL(0, beltforce("--simulate 20 --noise 0.1 --out " + dir + "/poses.csv", out));
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv", out));
+  CHECK_TEXT(has(out, "fit: joint (weighted non-linear least squares of forces and torques"), out.c_str());
+  CHECK(has(out, "converged"));
+  CHECK(has(out, "weights: force sigma 0.1"));  // estimated: 0.11 N for this seed
+  CHECK(has(out, "| parameter | value | std dev | unit |"));
+  // base tilt phi: value, then its std dev in degrees (a few hundredths for this set)
+  const auto at = out.find("| base tilt phi (about X) | ");
+  CHECK(at != std::string::npos);
+  double value = 0, sd = 0;
+  CHECK_EQUAL(2, std::sscanf(out.c_str() + at, "| base tilt phi (about X) | %lf | %lf | deg |", &value, &sd));
+  CHECK(sd > 0.002 && sd < 0.05);
+  CHECK(std::fabs(value - 1.5) < 4 * sd);
+  CHECK(has(out, "next poses: the largest relative std dev is "));
+  CHECK(has(out, "-> std dev "));
+  CHECK(has(out, "outlier test (leave-one-out residuals, 4 robust sigmas"));
+  CHECK(!has(out, "warning:"));
+
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv --fit linear --suggest 0", out));
+  CHECK(has(out, "fit: linear (two-stage linear least squares"));
+  CHECK(has(out, " | - | deg |"));
+  CHECK(!has(out, "next poses:"));
+
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv --suggest 1", out));
+  const auto np = out.find("next poses:");
+  CHECK(np != std::string::npos);
+  std::size_t lines = 0;
+  for (std::size_t p = out.find("-> std dev", np); p != std::string::npos; p = out.find("-> std dev", p + 1)) ++lines;
+  CHECK_EQUAL(1u, lines);
+}
+
+// One corrupted pose in a simulated CSV: the warning names its line.
+TEST(CalibCli, OutlierPoseIsNamedByItsLine) {
+  std::string out;
+  CHECK_EQUAL(0, beltforce("--simulate 20 --noise 0.1 --out " + dir + "/poses.csv", out));
+  std::ifstream in(dir + "/poses.csv");
+  std::ofstream bad(dir + "/bad.csv");
+  std::string line;
+  int line_no = 0, data = 0, corrupted = 0;
+  bool header = true;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#' || header) {
+      if (!line.empty() && line[0] != '#') header = false;
+      bad << line << "\n";
+      continue;
+    }
+    if (++data == 9) {  // Fz (column 8) 2 N off
+      corrupted = line_no;
+      std::stringstream ss(line);
+      std::string cell;
+      for (int k = 0; std::getline(ss, cell, ','); ++k)
+        bad << (k ? "," : "") << (k == 8 ? std::to_string(std::atof(cell.c_str()) + 2.0) : cell);
+      bad << "\n";
+    } else {
+      bad << line << "\n";
+    }
+  }
+  bad.close();
+  CHECK(corrupted > 0);
+  CHECK_EQUAL(0, beltforce("--csv " + dir + "/bad.csv", out));
+  const std::string expect = "bad.csv: line " + std::to_string(corrupted) + " is an outlier: its Fz is ";
+  CHECK_TEXT(has(out, expect.c_str()), out.c_str());
 }
 
 TEST(CalibCli, NarrowPosesPrintAdvice) {
@@ -134,6 +204,11 @@ TEST(CalibCli, UsageErrors) {
   CHECK(has(out, "missing value after --csv"));
   CHECK_EQUAL(2, beltforce("--csv x.csv --cond-warn abc", out));
   CHECK(has(out, "--cond-warn wants a decimal number, got 'abc'"));  // was: "stod"
+  CHECK_EQUAL(2, beltforce("--csv x.csv --fit nonlinear", out));
+  CHECK(has(out, "--fit wants 'joint' or 'linear', got 'nonlinear'"));
+  CHECK_EQUAL(2, beltforce("--csv x.csv --force-sigma 0", out));
+  CHECK(has(out, "--force-sigma wants a noise level > 0"));
+  CHECK_EQUAL(2, beltforce("--csv x.csv --suggest 11", out));
   CHECK_EQUAL(2, beltforce("--csv x.csv --belt-abc 0,1e6,0", out));
   CHECK(has(out, "angles are within +-360 deg"));
 }

@@ -69,7 +69,10 @@ TEST(CalibIdentify, TwentyNoisyPosesMeetTheAccuracySpec) {
   check_within_spec(errors(id.params, truth));
   // The residual after compensation is the sensor noise: per-axis variance near 0.1^2.
   for (int k = 0; k < 3; ++k) CHECK(id.residual[static_cast<std::size_t>(k)].variance < 0.03);
-  CHECK(std::fabs(id.belt_normal.mean) < 1e-9);  // least squares with an intercept: zero mean on the fit
+  // The joint fit's f0 makes the sensor-frame force residuals sum to zero; the belt-frame ones
+  // (rotated per pose) nearly (the linear fit's are exactly zero: CalibJointFit.LinearOptionIsThePlainFit).
+  for (int k = 0; k < 3; ++k) CHECK(std::fabs(id.residual[static_cast<std::size_t>(k)].mean) < 1e-6);
+  CHECK(std::fabs(id.belt_normal.mean) < 0.02);
   CHECK(id.loo_done);
   CHECK(id.loo_belt_normal.variance > id.belt_normal.variance);  // unseen poses are predicted less well
   CHECK(id.loo_belt_normal.variance < 0.05);
@@ -80,6 +83,7 @@ TEST(CalibIdentify, SpecHoldsOnEveryOneOfAHundredSeeds) {
   const GravityParams truth = demo_params();
   IdentifyOptions io;
   io.leave_one_out = false;
+  io.suggest_poses = 0;
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
     SimOptions o;
     o.seed = seed;

@@ -114,7 +114,71 @@ void check_input(const std::vector<Sample>& samples, const IdentifyOptions& opt)
   }
 }
 
+
+// Per-axis noise of the linear fit: RMS of its force and torque residuals over 3N - 6 degrees of
+// freedom each (floored so that noise-free data still give finite weights).
+NoiseLevels linear_noise(const std::vector<Sample>& samples, const std::vector<Eigen::Matrix3d>& rs, const Fit& f) {
+  double sf = 0, st = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Eigen::Vector3d g_s = rs[i].transpose() * f.g_base;
+    sf += (samples[i].wrench.head<3>() - g_s - f.p.f0).squaredNorm();
+    st += (samples[i].wrench.tail<3>() - f.p.cog_mm.cross(g_s) / 1000.0 - f.p.m0).squaredNorm();
+  }
+  const double dof = 3.0 * static_cast<double>(samples.size()) - 6.0;
+  NoiseLevels nl;
+  nl.force_n = std::fmax(std::sqrt(sf / dof), 1e-9);
+  nl.torque_nm = std::fmax(std::sqrt(st / dof), 1e-11);
+  return nl;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+// Robust scale of each block (forces, torques) of the leave-one-out residuals: 1.4826 x their
+// median absolute deviation (the sigma of a normal sample, blind to a few wild values), floored
+// at 1 uN / 0.01 uN*m (below any sensor's resolution: noise-free data flag nothing).
+void flag_outliers(const std::vector<Sample>& samples, const std::vector<Vector6d>& pred, const IdentifyOptions& opt,
+                   Identification& id) {
+  double centre[2], sigma[2];
+  for (int b = 0; b < 2; ++b) {
+    std::vector<double> v;
+    for (const auto& p : pred)
+      for (int k = 0; k < 3; ++k) v.push_back(p[3 * b + k]);
+    centre[b] = median(v);
+    for (double& x : v) x = std::fabs(x - centre[b]);
+    sigma[b] = std::fmax(1.4826 * median(v), b == 0 ? 1e-6 : 1e-8);
+  }
+  id.robust_sigma_f = sigma[0];
+  id.robust_sigma_t = sigma[1];
+  id.pose_score.assign(pred.size(), 0.0);
+  for (std::size_t i = 0; i < pred.size(); ++i) {
+    int worst = 0;
+    for (int k = 0; k < 6; ++k) {
+      const double z = std::fabs(pred[i][k] - centre[k / 3]) / sigma[k / 3];
+      if (z > id.pose_score[i]) {
+        id.pose_score[i] = z;
+        worst = k;
+      }
+    }
+    if (id.pose_score[i] > opt.outlier_sigmas) {
+      PoseOutlier o;
+      o.index = i;
+      o.line = samples[i].line;
+      o.score = id.pose_score[i];
+      o.component = worst;
+      id.outliers.push_back(o);
+    }
+  }
+}
+
 }  // namespace
+
+const char* fit_name(FitMethod m) { return m == FitMethod::Linear ? "linear" : "joint"; }
 
 Stats stats_of(const std::vector<double>& v) {
   Stats s;
@@ -153,6 +217,7 @@ Identification identify(const std::vector<Sample>& samples, const IdentifyOption
   Identification id;
   const Fit f = fit(samples, rs, opt);
   id.params = f.p;
+  id.fit = opt.fit;
   id.cond_force = f.force.cond;
   id.cond_torque = f.torque.cond;
   // For the refusal message: the force-stage direction of no information, read off its F0 part
@@ -170,15 +235,41 @@ Identification identify(const std::vector<Sample>& samples, const IdentifyOption
     throw std::invalid_argument(o.str());
   }
 
+  if (opt.fit == FitMethod::Joint) {
+    id.noise = linear_noise(samples, rs, f);
+    id.noise_estimated = !(opt.force_sigma_n > 0) || !(opt.torque_sigma_nm > 0);
+    if (opt.force_sigma_n > 0) id.noise.force_n = opt.force_sigma_n;
+    if (opt.torque_sigma_nm > 0) id.noise.torque_nm = opt.torque_sigma_nm;
+    const JointFitResult j = joint_fit(samples, rs, f.p, id.noise);
+    id.params = j.params;
+    id.iterations = j.iterations;
+    id.converged = j.converged;
+    id.residual_scale = j.scale;
+    id.cov = j.cov;
+    id.stddev = j.stddev;
+    id.have_stddev = j.dof > 0;
+    if (id.have_stddev) {
+      for (int k = 0; k < kParams; ++k) {
+        const double rel = j.stddev[k] / param_tolerance(k, j.params);
+        if (rel > id.worst_relative || id.worst_param < 0) {
+          id.worst_relative = rel;
+          id.worst_param = k;
+        }
+      }
+      id.next_poses = suggest_poses(j, r_fs, id.noise, id.worst_param, opt.suggest_poses, opt.candidates);
+    }
+  }
+  const GravityParams& p = id.params;
+
   // Fit quality on the calibration poses.
   std::array<std::vector<double>, 6> res;
   std::vector<double> belt, norm;
-  Eigen::Vector3d ghat = f.g_base.normalized();
+  Eigen::Vector3d ghat = gravity_in_base(p.weight_n, p.tilt_x_deg, p.tilt_y_deg).normalized();
   std::vector<Eigen::Vector3d> dirs(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Vector6d c = compensate_sensor(f.p, samples[i].wrench, samples[i].abc_deg);
+    const Vector6d c = compensate_sensor(p, samples[i].wrench, samples[i].abc_deg);
     for (int k = 0; k < 6; ++k) res[static_cast<std::size_t>(k)].push_back(c[k]);
-    belt.push_back(compensate_belt(f.p, samples[i].wrench, samples[i].abc_deg)[2]);
+    belt.push_back(compensate_belt(p, samples[i].wrench, samples[i].abc_deg)[2]);
     norm.push_back(c.head<3>().norm());
     dirs[i] = rs[i].transpose() * ghat;
   }
@@ -191,6 +282,7 @@ Identification identify(const std::vector<Sample>& samples, const IdentifyOption
 
   if (opt.leave_one_out && n > static_cast<std::size_t>(opt.min_poses) && n <= 2000) {
     std::vector<double> loo_norm, loo_belt;
+    std::vector<Vector6d> pred(n);  // each pose's residual under the parameters fitted without it
     std::vector<Sample> rest;
     std::vector<Eigen::Matrix3d> rest_r;
     for (std::size_t i = 0; i < n; ++i) {
@@ -201,13 +293,16 @@ Identification identify(const std::vector<Sample>& samples, const IdentifyOption
           rest.push_back(samples[j]);
           rest_r.push_back(rs[j]);
         }
-      const Fit g = fit(rest, rest_r, opt);
-      loo_norm.push_back(compensate_sensor(g.p, samples[i].wrench, samples[i].abc_deg).head<3>().norm());
-      loo_belt.push_back(compensate_belt(g.p, samples[i].wrench, samples[i].abc_deg)[2]);
+      const GravityParams g =
+          opt.fit == FitMethod::Joint ? joint_fit(rest, rest_r, p, id.noise, 30).params : fit(rest, rest_r, opt).p;
+      pred[i] = compensate_sensor(g, samples[i].wrench, samples[i].abc_deg);
+      loo_norm.push_back(pred[i].head<3>().norm());
+      loo_belt.push_back(compensate_belt(g, samples[i].wrench, samples[i].abc_deg)[2]);
     }
     id.loo_force_norm = stats_of(loo_norm);
     id.loo_belt_normal = stats_of(loo_belt);
     id.loo_done = true;
+    flag_outliers(samples, pred, opt, id);
   }
 
   // Where gravity went in the sensor frame: the mean direction and how far the poses strayed from
