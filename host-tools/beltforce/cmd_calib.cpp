@@ -223,6 +223,7 @@ int run_compare(int sets, SimOptions sim, IdentifyOptions opt) {
   opt.suggest_poses = 0;
   int ok[2] = {0, 0}, covered[2] = {0, 0};
   double worst[2] = {0, 0};
+  double worst_group[2][4] = {};  // weight %, CoG mm, zero force N, zero torque N*m
   const std::uint64_t first = sim.seed;
   for (int k = 0; k < sets; ++k) {
     sim.seed = first + static_cast<std::uint64_t>(k);
@@ -233,6 +234,10 @@ int run_compare(int sets, SimOptions sim, IdentifyOptions opt) {
       const double ex = std::fabs(id.params.tilt_x_deg - truth.tilt_x_deg), ey = std::fabs(id.params.tilt_y_deg - truth.tilt_y_deg);
       ok[m] += std::fmax(ex, ey) <= 0.05 ? 1 : 0;
       worst[m] = std::fmax(worst[m], std::fmax(ex, ey));
+      const double e[4] = {std::fabs(id.params.weight_n - truth.weight_n) / truth.weight_n * 100.0,
+                           (id.params.cog_mm - truth.cog_mm).cwiseAbs().maxCoeff(), (id.params.f0 - truth.f0).cwiseAbs().maxCoeff(),
+                           (id.params.m0 - truth.m0).cwiseAbs().maxCoeff()};
+      for (int g = 0; g < 4; ++g) worst_group[m][g] = std::fmax(worst_group[m][g], e[g]);
       if (m == 0) {
         covered[0] += ex <= 3 * id.stddev[kTiltX] ? 1 : 0;
         covered[1] += ey <= 3 * id.stddev[kTiltY] ? 1 : 0;
@@ -245,6 +250,9 @@ int run_compare(int sets, SimOptions sim, IdentifyOptions opt) {
   std::printf("  both base-tilt angles within 0.05 deg: joint %d, linear %d (worst angle error joint %.4f, linear %.4f deg)\n",
               ok[0], ok[1], worst[0], worst[1]);
   std::printf("  joint fit |error| <= 3 std dev: phi %d, varphi %d of %d\n", covered[0], covered[1], sets);
+  for (int m = 0; m < 2; ++m)
+    std::printf("  worst %s: weight %.3f %%, CoG %.3f mm, zero force %.4f N, zero torque %.5f N*m, base tilt %.4f deg\n",
+                m == 0 ? "joint " : "linear", worst_group[m][0], worst_group[m][1], worst_group[m][2], worst_group[m][3], worst[m]);
   return 0;
 }
 
