@@ -5,6 +5,12 @@
 #   fuzz_udp_stack     an Ethernet frame of any length into the MCU's ARP/IPv4/UDP stack
 #   fuzz_can_tunnel    a CAN-tunnel datagram (emulated board, host bridge)
 #   fuzz_param_record  a parameter record from flash or file
+#   fuzz_rsi_link      the whole RSI link: a sequence of datagrams in, the replies out (rsi_link.dict)
+#   fuzz_param_node    the CANopen parameter node: a sequence of CAN frames (NMT, SDO) in
+#   fuzz_ati_driver    the ATI NETCANOEM driver: frame sequences on a virtual clock
+#   fuzz_calib_csv     the calibration CSV reader (calib_csv.dict)
+#   fuzz_scenario      the cell-simulation scenario reader (scenario.dict)
+#   fuzz_param_value   the `beltforce param` value parser (param_value.dict)
 # Usage: scripts/fuzz.sh [SECONDS]   each target runs SECONDS (default 60) from its corpus: the
 #        checked-in seeds (tests/fuzz/corpus/<t>), the encoder-made seeds (fuzz_seeds) and what
 #        earlier runs here kept (build/fuzz/corpus/<t>). Prints executions, coverage and corpus size
@@ -17,11 +23,13 @@ SECS=${1:-60}
 command -v clang++-14 >/dev/null || { echo "fuzz: clang-14 missing (scripts/setup.sh)" >&2; exit 1; }
 [ -f /usr/lib/llvm-14/lib/libFuzzer.a ] || { echo "fuzz: libfuzzer-14-dev missing (scripts/setup.sh)" >&2; exit 1; }
 [ -f build/fuzz/CMakeCache.txt ] || cmake --preset fuzz >/dev/null
-cmake --build build/fuzz -j "${JOBS:-$(nproc)}" >/dev/null
+TARGETS=(rsi_parser udp_stack can_tunnel param_record rsi_link param_node ati_driver calib_csv scenario param_value)
+# only the fuzz programs (and the libraries they link), not every firmware library of the tree
+cmake --build build/fuzz -j "${JOBS:-$(nproc)}" --target fuzz_seeds "${TARGETS[@]/#/fuzz_}" >/dev/null
 build/fuzz/bin/fuzz_seeds build/fuzz/seeds >/dev/null
 rc=0
 printf '| target | executions | exec/s | coverage (edges) | features | corpus | result |\n|---|---|---|---|---|---|---|\n'
-for t in rsi_parser udp_stack can_tunnel param_record; do
+for t in "${TARGETS[@]}"; do
   corpus=build/fuzz/corpus/$t crashes=build/fuzz/crashes/$t
   mkdir -p "$corpus" "$crashes"
   dict=(); [ -f tests/fuzz/$t.dict ] && dict=(-dict=tests/fuzz/$t.dict)

@@ -70,6 +70,13 @@ CalibrationError prepare_calibration(const RawCalibration& raw, Calibration& out
       if (fits) break;
     }
     if (s < kMinShift) return CalibrationError::OutOfRange;
+    // Full scale must stay inside Q15.16: |sg - bias| <= 65535 counts on every gage (a bias within
+    // the gage range) gives |F_i| <= sum_j |K_ij| * 65535 < 32768, i.e. sum_j |k_ij| * 65535 <
+    // 2^(shift + 15). A row that could saturate the output is a broken calibration: a sample at
+    // the limit would otherwise be delivered as trusted (found by tests/fuzz/fuzz_ati_driver).
+    std::uint64_t row_sum = 0;
+    for (std::size_t j = 0; j < 6; ++j) row_sum += mag[j];
+    if (s + 15 < 63 && row_sum * 65535u >= (std::uint64_t{1} << (s + 15))) return CalibrationError::OutOfRange;
     for (std::size_t j = 0; j < 6; ++j) {
       const auto m = static_cast<std::int32_t>(mag[j]);
       out.k[i][j] = e[j].negative ? -m : m;

@@ -161,15 +161,40 @@ TEST(AtiCalibration, ZeroRowAndSubnormalsAreFine) {
 }
 
 TEST(AtiCalibration, OutputSaturatesInsteadOfWrapping) {
-  // 1 N per gage count on Fx: full-scale gages give ~196,602 N, beyond Q15.16.
-  RawCalibration raw = mini45();
-  for (auto& b : raw.matrix_bits[0]) b = std::bit_cast<std::uint32_t>(1.0e6f);
+  // 1 N per gage count on Fx (k = 2^20 at shift 20): full-scale gages give ~196,602 N, beyond
+  // Q15.16. prepare_calibration refuses such a matrix (below); the conversion still saturates.
   Calibration cal;
-  CHECK(prepare_calibration(raw, cal) == CalibrationError::None);
+  CHECK(prepare_calibration(mini45(), cal) == CalibrationError::None);
+  for (auto& k : cal.k[0]) k = 1 << 20;
+  cal.shift[0] = 20;
   bf::Wrench6 w = gages_to_wrench(cal, RawGages{32767, 32767, 32767, 32767, 32767, 32767}, GageBias{});
   CHECK(w[0] == bf::q16::max());
   w = gages_to_wrench(cal, RawGages{-32768, -32768, -32768, -32768, -32768, -32768}, GageBias{});
   CHECK(w[0] == bf::q16::min());
+}
+
+// Found by fuzz_ati_driver (tests/fuzz): a matrix whose full-scale output is beyond Q15.16 was
+// accepted, and a sample saturated at +-32768 N was then delivered as trusted.
+TEST(AtiCalibration, MatrixThatCouldSaturateTheOutputIsRefused) {
+  RawCalibration raw = mini45();
+  for (auto& b : raw.matrix_bits[0]) b = std::bit_cast<std::uint32_t>(1.0e6f);  // 1 N per count
+  Calibration cal;
+  CHECK(prepare_calibration(raw, cal) == CalibrationError::OutOfRange);
+  CHECK_FALSE(cal.valid);
+  raw = mini45();
+  raw.matrix_bits[1][0] = 0x4EA70B00u;  // the fuzzer's: 1.4e9 counts per gage count, on Fy
+  CHECK(prepare_calibration(raw, cal) == CalibrationError::OutOfRange);
+  // Just inside: sum |K| * 65535 below 32768 N on the row (0.08 N per count on each of six gages).
+  raw = mini45();
+  for (auto& b : raw.matrix_bits[2]) b = std::bit_cast<std::uint32_t>(0.08e6f);
+  CHECK(prepare_calibration(raw, cal) == CalibrationError::None);
+  const bf::Wrench6 w = gages_to_wrench(cal, RawGages{32767, 32767, 32767, 32767, 32767, 32767}, GageBias{});
+  CHECK(w[2] < bf::q16::max());
+  GageBias low;  // the worst bias inside the gage range
+  low.q8.fill(-32768 * 256);
+  CHECK(gages_to_wrench(cal, RawGages{32767, 32767, 32767, 32767, 32767, 32767}, low)[2] < bf::q16::max());
+  // and a real Mini45 matrix passes (mini45(): the emulator's calibration)
+  CHECK(prepare_calibration(mini45(), cal) == CalibrationError::None);
 }
 
 TEST(AtiCalibration, AbsurdBiasIsBoundedNotUndefined) {

@@ -6,15 +6,19 @@
 
 #include <array>
 #include <cstdio>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "firmware/net/can_tunnel.hpp"
 #include "firmware/net/udp_stack.hpp"
 #include "firmware/params/param_record.hpp"
 #include "firmware/params/param_set.hpp"
+#include "firmware/params/param_table.hpp"
 #include "firmware/rsi/rsi_test_packets.hpp"
+#include "firmware/sensing/ati_protocol.hpp"
 
 namespace {
 std::string g_dir;
@@ -30,6 +34,128 @@ void put(const std::string& target, const std::string& name, std::span<const std
 void put_text(const std::string& target, const std::string& name, std::string_view s) {
   put(target, name, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()));
 }
+void put_bytes(const std::string& target, const std::string& name, const std::vector<std::uint8_t>& b) {
+  put(target, name, std::span<const std::uint8_t>(b.data(), b.size()));
+}
+
+// fuzz_rsi_link: datagrams joined by 0x00 + a control byte (fuzz_rsi_link.cpp).
+void rsi_link_seed(const std::string& name, std::initializer_list<std::pair<std::uint8_t, std::string_view>> dgs) {
+  std::vector<std::uint8_t> b;
+  bool first = true;
+  for (const auto& [control, text] : dgs) {
+    if (!first) {
+      b.push_back(0);
+      b.push_back(control);
+    }
+    first = false;
+    b.insert(b.end(), text.begin(), text.end());
+  }
+  put_bytes("rsi_link", name, b);
+}
+
+// fuzz_param_node and fuzz_ati_driver: records of 10 bytes, [control, dlc/flags, 8 data bytes].
+struct Records {
+  std::vector<std::uint8_t> b;
+  void add(std::uint8_t control, std::uint8_t dlc, std::initializer_list<std::uint8_t> d) {
+    b.push_back(control);
+    b.push_back(dlc);
+    std::size_t n = 0;
+    for (const std::uint8_t x : d) b.push_back(x), ++n;
+    for (; n < 8; ++n) b.push_back(0);
+  }
+};
+
+std::uint16_t index_of(std::string_view name, std::uint8_t& sub) {
+  for (const auto& r : bf::params::kParamTable)
+    if (r.name == name) {
+      sub = r.sub;
+      return r.index;
+    }
+  return 0;
+}
+
+// SDO requests (control 0: this node's request COB-ID, DLC 8).
+void sdo(Records& r, std::uint8_t cs, std::uint16_t index, std::uint8_t sub, std::uint32_t v) {
+  r.add(0, 8, {cs, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8), sub, static_cast<std::uint8_t>(v),
+               static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 24)});
+}
+
+void param_node_seeds() {
+  std::uint8_t sub = 0;
+  Records a;  // uploads: expedited, segmented (the device name), an unknown object
+  sdo(a, 0x40, 0x1000, 0, 0);
+  sdo(a, 0x40, 0x1008, 0, 0);
+  a.add(0, 8, {0x60});
+  a.add(0, 8, {0x70});
+  a.add(0, 8, {0x60});
+  sdo(a, 0x40, 0x1234, 0, 0);
+  put_bytes("param_node", "uploads", a.b);
+  Records w;  // writes in pre-operational: F_ref, a Q16 out of range, a gain; then save and reset node
+  std::uint16_t fref = index_of("cell.f_ref_n", sub);
+  sdo(w, 0x23, fref, sub, 20u << 16);
+  sdo(w, 0x23, fref, sub, 0x7FFFFFFF);
+  std::uint8_t kp_sub = 0;
+  const std::uint16_t kp = index_of("control.kp0", kp_sub);
+  sdo(w, 0x23, kp, kp_sub, 0x3333);
+  std::uint8_t id_sub = 0;
+  const std::uint16_t node = index_of("canopen.node_id", id_sub);
+  sdo(w, 0x2F, node, id_sub, 0x11);
+  sdo(w, 0x23, 0x1010, 1, bf::params::kSaveSignature);
+  w.add(2, 2, {0x81, 0x00});  // NMT reset node
+  sdo(w, 0x40, node, id_sub, 0);
+  put_bytes("param_node", "write_save_reset", w.b);
+  Records o;  // operational: locked, unlock, write, a segmented download, commands, timeout
+  o.add(2, 2, {0x01, 0x00});  // NMT start all
+  sdo(o, 0x23, fref, sub, 25u << 16);
+  sdo(o, 0x23, 0x2000, 0, bf::params::kUnlockSignature);
+  sdo(o, 0x23, fref, sub, 25u << 16);
+  sdo(o, 0x21, fref, sub, 4);
+  o.add(0, 8, {0x07, 0, 0, 0x1A, 0});
+  sdo(o, 0x2F, 0x2010, 0, 1);
+  o.add(0x10, 0x48, {0x21, static_cast<std::uint8_t>(fref), static_cast<std::uint8_t>(fref >> 8), sub, 4});  // cell correcting, 1.1 s later
+  o.add(0, 4, {0x40, 0, 0x10, 0});
+  o.add(2, 2, {0x02, 0x00});  // NMT stop
+  sdo(o, 0x40, 0x1000, 0, 0);
+  put_bytes("param_node", "operational", o.b);
+}
+
+// ATI frames: control = opcode | clock advance << 6; dlc.
+void ati_seeds() {
+  using namespace bf::sensing::ati;
+  Records r;
+  r.add(0x0F, 4, {3, 8, 0, 1});  // firmware 3.8.1
+  r.add(0x06, 1, {0});          // calibration slot 0 echoed
+  for (int row = 0; row < 6; ++row)
+    for (int k = 0; k < 3; ++k) {
+      // gage `row` (row 0..5): 1/1000 N per count on the diagonal, 0 elsewhere (0x3A83126F = 0.001f)
+      std::array<std::uint8_t, 8> d{};
+      for (int g = 0; g < 2; ++g)
+        if (2 * k + g == row) d[4 * static_cast<std::size_t>(g)] = 0x3A, d[4 * static_cast<std::size_t>(g) + 1] = 0x83,
+                               d[4 * static_cast<std::size_t>(g) + 2] = 0x12, d[4 * static_cast<std::size_t>(g) + 3] = 0x6F;
+      r.add(static_cast<std::uint8_t>(0x02 + k), 8, {d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7]});
+    }
+  r.add(0x05, 8, {'F', 'T', '1', '2', '3', '4', '5', 0});
+  r.add(0x07, 8, {0x00, 0x0F, 0x42, 0x40, 0x00, 0x0F, 0x42, 0x40});  // 1e6 counts per N, per N*m
+  r.add(0x08, 2, {2, 3});                                            // N, N*m
+  Records startup = r;
+  put_bytes("ati_driver", "startup", startup.b);
+  for (int s = 0; s < 6; ++s) {
+    r.add(0x20 | 0x80, 0, {});  // another board's frame 1 ms later: the driver polls and asks
+    const auto g = static_cast<std::uint8_t>(s * 3);
+    r.add(0x00, 8, {0, 0, 0x01, g, 0x02, g, 0x03, g});
+    r.add(0x01, 6, {0x04, g, 0x05, g, 0x06, g});
+  }
+  put_bytes("ati_driver", "samples", r.b);
+  Records bad = startup;
+  bad.add(0x20 | 0x80, 0, {});
+  bad.add(0x00, 8, {0x00, 0x02, 0x7F, 0xFF, 0, 0, 0, 0});  // critical status bit 1, gage 0 saturated
+  bad.add(0x01, 6, {});
+  bad.add(0x20 | 0xC0, 0, {});
+  bad.add(0x01, 6, {});  // frame 2 first
+  bad.add(0x00, 5, {});  // wrong DLC
+  put_bytes("ati_driver", "bad_samples", bad.b);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,6 +211,15 @@ int main(int argc, char** argv) {
   put_text("rsi_parser", "minimal", rsi::test_packets::kMinimal);
   put_text("rsi_parser", "old_style", rsi::test_packets::kOldStyle);
   put_text("rsi_parser", "old_first", rsi::test_packets::kOldFirst);
-  std::printf("fuzz_seeds: wrote %s/{param_record,udp_stack,can_tunnel,rsi_parser}\n", g_dir.c_str());
+  // RSI link: sequences of datagrams
+  rsi_link_seed("full_then_minimal", {{0, rsi::test_packets::kFull}, {0, rsi::test_packets::kMinimal}});
+  rsi_link_seed("old_rsi_greeting", {{0, rsi::test_packets::kOldFirst}, {0, rsi::test_packets::kOldStyle},
+                                     {0, rsi::test_packets::kOldFirst}});
+  rsi_link_seed("stranger_port_silence", {{0, rsi::test_packets::kMinimal}, {2, rsi::test_packets::kMinimal},
+                                          {1, rsi::test_packets::kMinimal}, {8, rsi::test_packets::kFull}});
+  param_node_seeds();
+  ati_seeds();
+  std::printf("fuzz_seeds: wrote %s/{param_record,udp_stack,can_tunnel,rsi_parser,rsi_link,param_node,ati_driver}\n",
+              g_dir.c_str());
   return 0;
 }

@@ -97,6 +97,44 @@ TEST(ParamText, DecimalsAreExactAndShortest) {
   CHECK_THROWS(std::invalid_argument, parse_value(resolve("cell.cycle_us"), "4000.5"));
 }
 
+// Found by fuzz_param_value (tests/fuzz; the first input: "500" for a rule term): values the entry's wire type cannot carry were taken and
+// then cut to the wire size (node ID 273 went out as 17, a valid ID), a Q15.16 decimal beyond the
+// range saturated silently unless it was a whole number, 19+ decimals overflowed the denominator
+// (signed overflow), and "0x" alone or with blanks, a sign or a NUL read as a number.
+TEST(ParamText, ValuesTheWireTypeCannotCarryAreRefused) {
+  CHECK_THROWS(std::invalid_argument, parse_value(resolve("canopen.node_id"), "273"));
+  CHECK_THROWS(std::invalid_argument, parse_value(resolve("canopen.node_id"), "-1"));
+  CHECK_THROWS(std::invalid_argument, parse_value(resolve("canopen.node_id"), "0x111"));
+  CHECK_THROWS(std::invalid_argument, parse_value(resolve("fc1.dkp.rules[39]"), "500"));
+  CHECK_THROWS(std::invalid_argument, parse_value(resolve("cell.cycle_us"), "0x1FFFFFFFF"));
+  const Entry& kp = resolve("control.kp0");
+  CHECK_THROWS(std::invalid_argument, parse_value(kp, "40000.5"));
+  CHECK_THROWS(std::invalid_argument, parse_value(kp, "-32768.5"));
+  CHECK_THROWS(std::invalid_argument, parse_value(kp, "0.0000000000000000000001"));
+  CHECK_THROWS(std::invalid_argument, parse_value(kp, "0x"));
+  CHECK_THROWS(std::invalid_argument, parse_value(kp, "0x 5"));
+  CHECK_THROWS(std::invalid_argument, parse_value(kp, "0x-1"));
+  CHECK_THROWS(std::invalid_argument, parse_value(resolve("canopen.node_id"), std::string("0x12\0zz", 7)));
+  // the edges still go through
+  LONGS_EQUAL(127, parse_value(resolve("canopen.node_id"), "127"));
+  LONGS_EQUAL(0x7F, parse_value(resolve("canopen.node_id"), "0x7F"));
+  LONGS_EQUAL(INT32_MAX, parse_value(kp, "32767.99998"));
+  LONGS_EQUAL(INT32_MIN, parse_value(kp, "-32768"));
+  LONGS_EQUAL(-1, parse_value(kp, "0xFFFFFFFF"));
+  LONGS_EQUAL(fx::q16::ratio(1, 10).raw(), parse_value(kp, "0.1000000000"));
+}
+
+// Found by fuzz_param_value: the Q15.16 maximum printed as "32768" (the shortest decimal that
+// saturates to it), which `param set` then refused as outside Q15.16: it did not round-trip.
+TEST(ParamText, TheLimitsPrintAsValuesThatParseBack) {
+  const Entry& kp = resolve("control.kp0");
+  STRCMP_EQUAL("32767.99998", q16_text(INT32_MAX).c_str());
+  STRCMP_EQUAL("-32768", q16_text(INT32_MIN).c_str());
+  LONGS_EQUAL(INT32_MAX, parse_value(kp, q16_text(INT32_MAX)));
+  LONGS_EQUAL(INT32_MAX - 1, parse_value(kp, q16_text(INT32_MAX - 1)));
+  LONGS_EQUAL(INT32_MIN, parse_value(kp, q16_text(INT32_MIN)));
+}
+
 TEST(ParamText, NamesAndAddresses) {
   const Entry& a = resolve("fc1.e.points[2]");
   LONGS_EQUAL(0x2110, a.index);

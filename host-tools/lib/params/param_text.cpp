@@ -1,5 +1,6 @@
 #include "host-tools/lib/params/param_text.hpp"
 
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -42,14 +43,40 @@ std::vector<Entry> build() {
   return out;
 }
 
+// Digits of `base` only (strtoul alone would also take blanks, a sign, and stop at a NUL).
 bool parse_uint(const std::string& s, int base, unsigned long& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtoul(s.c_str(), &end, base);
-  return end != nullptr && *end == '\0';
+  if (s.empty() || s.size() > 8) return false;
+  if (s.find_first_not_of(base == 16 ? "0123456789abcdefABCDEF" : "0123456789") != std::string::npos) return false;
+  out = std::strtoul(s.c_str(), nullptr, base);
+  return true;
+}
+
+// The values a type carries on the wire: a value outside would arrive as another value.
+void check_fits(PType t, std::int64_t v, const std::string& text) {
+  std::int64_t lo = 0, hi = 0;
+  switch (t) {
+    case PType::Bool: hi = 1; break;
+    case PType::U8: hi = 0xFF; break;
+    case PType::I8: lo = -128; hi = 127; break;
+    case PType::U16: hi = 0xFFFF; break;
+    case PType::U32: hi = 0xFFFFFFFF; break;
+    case PType::I32:
+    case PType::Q16: lo = INT32_MIN; hi = INT32_MAX; break;
+    case PType::Str: return;
+  }
+  if (v < lo || v > hi)
+    throw std::invalid_argument("'" + text + "' is outside " + std::string(type_name(t)) + " (" + std::to_string(lo) + " .. " +
+                                std::to_string(hi) + ")");
 }
 
 constexpr const char* kTerms[7] = {"NB", "NM", "NS", "ZO", "PS", "PM", "PB"};
+
+// num / den (den > 0) rounds to a Q15.16 raw value without saturating: num / den * 2^16 within
+// [INT32_MIN - 1/2, INT32_MAX + 1/2] (exact, in 128 bits).
+bool q16_in_range(std::int64_t num, std::int64_t den) {
+  const __int128 scaled = static_cast<__int128>(num) * 65536 * 2;
+  return scaled <= (static_cast<__int128>(INT32_MAX) * 2 + 1) * den && scaled >= (static_cast<__int128>(INT32_MIN) * 2 - 1) * den;
+}
 
 }  // namespace
 
@@ -111,7 +138,8 @@ std::string q16_text(std::int32_t raw) {
   std::int64_t pow10 = 1;
   for (int digits = 0; digits <= 6; ++digits, pow10 *= 10) {
     const std::int64_t scaled = fx::detail::div_round(std::int64_t{raw} * pow10, 65536);
-    if (fx::q16::ratio(scaled, pow10).raw() != raw) continue;
+    // (a candidate that only saturates to raw, such as 32768 for the maximum, would not parse back)
+    if (!q16_in_range(scaled, pow10) || fx::q16::ratio(scaled, pow10).raw() != raw) continue;
     const bool neg = scaled < 0;
     const std::uint64_t mag = static_cast<std::uint64_t>(neg ? -scaled : scaled);
     std::string s = std::to_string(mag / static_cast<std::uint64_t>(pow10));
@@ -180,11 +208,14 @@ std::int64_t parse_value(const Entry& e, const std::string& text) {
     return v;
   }
   if (text.rfind("0x", 0) == 0 || text.rfind("0X", 0) == 0) {
-    unsigned long long v = 0;
-    char* end = nullptr;
-    v = std::strtoull(text.c_str() + 2, &end, 16);
-    if (*end != '\0') throw std::invalid_argument("bad hex number '" + text + "'");
+    // 1..8 hex digits and nothing else (strtoull would take "", blanks, a sign, stop at a NUL).
+    const std::string digits = text.substr(2);
+    if (digits.empty() || digits.size() > 8 || digits.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+      throw std::invalid_argument("bad hex number '" + text + "' (1 to 8 hex digits after 0x)");
+    const unsigned long long v = std::strtoull(digits.c_str(), nullptr, 16);
+    // Q15.16 and INTEGER32 take the raw 32 bits (0xFFFFFFFF = -1 LSB)
     if (t == PType::Q16 || t == PType::I32) return static_cast<std::int32_t>(static_cast<std::uint32_t>(v));
+    check_fits(t, static_cast<std::int64_t>(v), text);
     return static_cast<std::int64_t>(v);
   }
   // Decimal: sign, digits, optional fraction, parsed exactly (no floating point).
@@ -201,6 +232,8 @@ std::int64_t parse_value(const Entry& e, const std::string& text) {
     }
     if (c < '0' || c > '9') throw std::invalid_argument("not a number: '" + text + "'");
     if (num > (std::int64_t{1} << 50)) throw std::invalid_argument("number too long: '" + text + "'");
+    // den stays below 10^18 (int64): more decimals than that are not a value anyone means
+    if (dot && den >= 1'000'000'000'000'000'000) throw std::invalid_argument("too many decimals: '" + text + "'");
     num = num * 10 + (c - '0');
     if (dot) den *= 10;
     digits = true;
@@ -208,12 +241,12 @@ std::int64_t parse_value(const Entry& e, const std::string& text) {
   if (!digits) throw std::invalid_argument("not a number: '" + text + "'");
   if (neg) num = -num;
   if (t == PType::Q16) {
-    const fx::q16 q = fx::q16::ratio(num, den);
-    if ((q == fx::q16::max() || q == fx::q16::min()) && den == 1 && (num > 32767 || num < -32768))
+    if (!q16_in_range(num, den))
       throw std::invalid_argument("'" + text + "' is outside Q15.16 (-32768 .. 32767.99998)");
-    return q.raw();
+    return fx::q16::ratio(num, den).raw();
   }
   if (den != 1) throw std::invalid_argument("'" + text + "' is not a whole number (" + std::string(type_name(t)) + ")");
+  check_fits(t, num, text);
   return num;
 }
 

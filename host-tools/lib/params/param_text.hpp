@@ -37,7 +37,10 @@ std::string address(std::uint16_t index, std::uint8_t sub);  // "0x2110:03"
 std::string format_value(const Entry& e, std::int64_t v);
 // The same with the unit, as `list`/`get` print it.
 std::string format_with_unit(const Entry& e, std::int64_t v);
-// Text to stored value (range not checked here: the device decides and answers an abort).
+// Text to stored value. The parameter's range is not checked here (the device decides and answers
+// an abort), its type's is: a value its wire bytes cannot carry (300 for an UNSIGNED8, 40000.5 for
+// a Q15.16, 0x1FFFFFFFF) is refused, as are more than 18 decimals and hex other than 0x + 1..8 digits.
+// Throws std::invalid_argument with the reason.
 std::int64_t parse_value(const Entry& e, const std::string& text);
 
 // Default of a Config entry (its getter on default_param_set()) or of a Device constant.
