@@ -18,7 +18,9 @@
 
 namespace bf::hal {
 
-enum class IoResult : std::uint8_t { Ok, WouldBlock, Error };
+// [[nodiscard]]: every call that returns one says whether the I/O happened; ignoring it is a bug
+// unless the caller says why with a (void) cast and a comment.
+enum class [[nodiscard]] IoResult : std::uint8_t { Ok, WouldBlock, Error };
 
 struct CanFrame {
   std::uint32_t id = 0;  // 11-bit (or 29-bit when extended)

@@ -245,9 +245,9 @@ void Daemon::print_status() const {
               static_cast<unsigned long long>(tick_.ticks()), static_cast<unsigned long long>(tick_.missed()));
   // rx_errors: socket errors and datagrams longer than the link's 1536-byte buffer (dropped whole)
   std::printf("rsi: datagrams=%u accepted=%u replies=%u wrong_peer=%u malformed=%u oversize=%u send_errors=%u "
-              "missing_ipoc=%u out_of_range=%u greetings=%u rx_errors=%u\n",
+              "missing_ipoc=%u out_of_range=%u greetings=%u rx_errors=%u empty=%u\n",
               lc.datagrams, lc.accepted, lc.replies, lc.wrong_peer, lc.malformed, lc.oversize, lc.send_errors, lc.missing_ipoc,
-              lc.out_of_range, lc.greetings, lc.rx_errors);
+              lc.out_of_range, lc.greetings, lc.rx_errors, lc.empty);
   // The robot's own count of cycles it had no in-time reply for (<Delay D>, restarts with RSI_ON).
   // Sessions by what opened them (rsi_session.hpp); the first one is in sessions only.
   const rsi::SessionState& ss = rt_.link().session();

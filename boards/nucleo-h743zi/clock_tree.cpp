@@ -18,28 +18,39 @@ namespace {
 
 using namespace bf::stm32h7;
 
-void wait_set(std::uint32_t addr, std::uint32_t bits) {
-  while ((reg(addr) & bits) != bits) {
-  }
-}
+// Every ready flag is waited for a bounded number of reads (far above the datasheet's start-up
+// times: HSE and PLL lock take well under 1 ms, i.e. < 64,000 reads at the reset clock): a clock
+// that never comes (no MCO from the ST-LINK, a damaged part) must not hang the board before it
+// has started its watchdog. A wait that runs out leaves the board on its reset clock (HSI,
+// 64 MHz) and clocks_ok() false; main then keeps FDCAN off the bus (its bit timing assumes the
+// PLL) and the runtime reports CanBusOff (503), its safe state.
+constexpr std::uint32_t kMaxSpins = 4'000'000;  // ~60 ms of register reads at 64 MHz
+bool g_clocks_ok = false;
 
-void power_vos0() {
+bool wait_for(std::uint32_t addr, std::uint32_t mask, std::uint32_t value) {
+  for (std::uint32_t n = 0; (reg(addr) & mask) != value; ++n)
+    if (n > kMaxSpins) return false;
+  return true;
+}
+bool wait_set(std::uint32_t addr, std::uint32_t bits) { return wait_for(addr, bits, bits); }
+
+bool power_vos0() {
   // §6.8.4 PWR_CR3: LDO supply; writing it (SCUEN cleared) locks the supply configuration.
   reg(pwr::CR3) = (reg(pwr::CR3) & ~pwr::CR3_SCUEN) | pwr::CR3_LDOEN;
-  wait_set(pwr::CSR1, pwr::CSR1_ACTVOSRDY);
+  if (!wait_set(pwr::CSR1, pwr::CSR1_ACTVOSRDY)) return false;
   // §6.6.2: VOS1 first, then overdrive (SYSCFG_PWRCR.ODEN) gives VOS0.
   reg(pwr::D3CR) = (reg(pwr::D3CR) & ~pwr::D3CR_VOS_MASK) | pwr::D3CR_VOS_SCALE1;
-  wait_set(pwr::D3CR, pwr::D3CR_VOSRDY);
+  if (!wait_set(pwr::D3CR, pwr::D3CR_VOSRDY)) return false;
   reg(rcc::APB4ENR) = reg(rcc::APB4ENR) | (rcc::APB4ENR_SYSCFGEN);
   read_back(rcc::APB4ENR);
   reg(syscfg::PWRCR) = reg(syscfg::PWRCR) | (syscfg::PWRCR_ODEN);
-  wait_set(pwr::D3CR, pwr::D3CR_VOSRDY);
+  return wait_set(pwr::D3CR, pwr::D3CR_VOSRDY);
 }
 
-void pll1_from_hse() {
+bool pll1_from_hse() {
   reg(rcc::CR) = reg(rcc::CR) | (rcc::CR_HSEBYP);  // §8.7.2: bypass before HSEON
   reg(rcc::CR) = reg(rcc::CR) | (rcc::CR_HSEON);
-  wait_set(rcc::CR, rcc::CR_HSERDY);
+  if (!wait_set(rcc::CR, rcc::CR_HSERDY)) return false;
   // §8.7.11 PLLCKSELR: PLLSRC[1:0] = 2 (HSE), DIVM1[9:4] = 1
   reg(rcc::PLLCKSELR) = (reg(rcc::PLLCKSELR) & ~((3u << 0) | (0x3Fu << 4))) | (2u << 0) | (kPllM1 << 4);
   // §8.7.12 PLLCFGR: PLL1RGE[3:2] = 3 (8-16 MHz), PLL1VCOSEL = 0 (wide), DIVP1EN, DIVQ1EN
@@ -47,23 +58,25 @@ void pll1_from_hse() {
   // §8.7.13 PLL1DIVR: DIVN1[8:0], DIVP1[15:9], DIVQ1[22:16], DIVR1[30:24], each value - 1
   reg(rcc::PLL1DIVR) = (kPllN1 - 1) | ((kPllP1 - 1) << 9) | ((kPllQ1 - 1) << 16) | ((2u - 1) << 24);
   reg(rcc::CR) = reg(rcc::CR) | (rcc::CR_PLL1ON);
-  wait_set(rcc::CR, rcc::CR_PLL1RDY);
+  return wait_set(rcc::CR, rcc::CR_PLL1RDY);
 }
 
-void switch_sysclk() {
+bool switch_sysclk() {
   // Flash latency before the faster clock (§4.3.8), read back until it took.
   reg(flash::ACR) = flash::acr(4, 2);
-  while ((reg(flash::ACR) & 0x3Fu) != flash::acr(4, 2)) {
-  }
+  if (!wait_for(flash::ACR, 0x3Fu, flash::acr(4, 2))) return false;
   // §8.7.7-9: D1CPRE /1, HPRE /2 (0b1000), D1PPRE /2 (0b100); D2PPRE1/2 /2; D3PPRE /2
   reg(rcc::D1CFGR) = (0u << 8) | (4u << 4) | (8u << 0);
   reg(rcc::D2CFGR) = (4u << 8) | (4u << 4);
   reg(rcc::D3CFGR) = (4u << 4);
   reg(rcc::CFGR) = (reg(rcc::CFGR) & ~7u) | rcc::CFGR_SW_PLL1;
-  while ((reg(rcc::CFGR) & rcc::CFGR_SWS_MASK) != rcc::CFGR_SWS_PLL1) {
+  if (!wait_for(rcc::CFGR, rcc::CFGR_SWS_MASK, rcc::CFGR_SWS_PLL1)) {
+    reg(rcc::CFGR) = reg(rcc::CFGR) & ~7u;  // back to HSI, the clock the core runs on now
+    return false;
   }
   // §8.7.21 D2CCIP1R: FDCAN kernel clock = pll1_q_ck
   reg(rcc::D2CCIP1R) = (reg(rcc::D2CCIP1R) & ~rcc::D2CCIP1R_FDCANSEL_MASK) | rcc::D2CCIP1R_FDCANSEL_PLL1Q;
+  return true;
 }
 
 // ARMv7-M ARM B3.5: region 0 = Ethernet DMA descriptors/buffers in D2 SRAM3 (0x30040000, 32 KiB):
@@ -99,13 +112,16 @@ void enable_caches() {
 }
 
 }  // namespace
+
+bool clocks_ok() { return g_clocks_ok; }
+std::uint32_t core_hz() { return g_clocks_ok ? kCoreHz : kHsiHz; }
+
 }  // namespace bf::nucleo
 
 extern "C" void bf_board_init() {
   using namespace bf::nucleo;
-  power_vos0();
-  pll1_from_hse();
-  switch_sysclk();
+  // Each step only after the one before it succeeded: the PLL is never switched to unlocked.
+  g_clocks_ok = power_vos0() && pll1_from_hse() && switch_sysclk();
   reg(bf::stm32h7::rcc::AHB2ENR) = reg(bf::stm32h7::rcc::AHB2ENR) | (bf::stm32h7::rcc::AHB2ENR_SRAM3EN);  // D2 SRAM3: Ethernet DMA memory
   mpu_eth_noncacheable();
   enable_caches();

@@ -82,9 +82,11 @@ int main() {
   // The watchdog first (it also latches the reset cause for the runtime's boot).
   (void)g_wdg.caused_last_reset();
   (void)g_wdg.start(kWatchdogMs);
-  SysTickClock::start(nucleo::kCoreHz);
+  SysTickClock::start(nucleo::core_hz());
   pins_fdcan1();
-  const bool can_ok = g_can.init(FdcanConfig{nucleo::kFdcanKernelHz, 1'000'000, 750, 10});
+  // Without the PLL the FDCAN kernel clock is not the one its bit timing is computed for: a node
+  // at the wrong bit rate would disturb the bus, so it stays off it (the runtime raises 503).
+  const bool can_ok = nucleo::clocks_ok() && g_can.init(FdcanConfig{nucleo::kFdcanKernelHz, 1'000'000, 750, 10});
   g_wdg.kick();
   g_flash.set_wait_hook(&kick_watchdog, nullptr);
   const net::NetConfig ncfg = net_config();

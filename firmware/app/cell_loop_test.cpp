@@ -58,7 +58,7 @@ TEST_GROUP(CellLoop) {
   // at 10 N in FORCE before a retract (a limiter total and an integral to go stale).
   void enter_correcting(int which, bool session, int pressing_cycles = 0) {
     init(cfg, st);
-    if (session) restart_session(st);
+    if (session) (void)restart_session(st);
     in = CellInputs{};
     in.force = pressing(0_q16);
     if (which == 0) {

@@ -15,7 +15,9 @@
 
 namespace bf {
 
-enum class Fault : std::uint16_t {
+// [[nodiscard]]: a function that answers with a Fault (a validation, a session restart, a gap) is
+// telling the caller something it must act on.
+enum class [[nodiscard]] Fault : std::uint16_t {
   None = 0,
   // --- sensing (ATI NETCANOEM) ---
   SensorTimeout = 101,         // no complete SG answer within the configured time

@@ -44,7 +44,7 @@ constexpr std::uint8_t with_bus_state(std::uint8_t flags, BusState s) {
 inline constexpr std::size_t kHeader = 5, kFrameBytes = 13, kMaxFrames = 16;
 inline constexpr std::size_t kMaxDatagram = kHeader + kFrameBytes * kMaxFrames;  // 213
 
-enum class Malformed : std::uint8_t {
+enum class [[nodiscard]] Malformed : std::uint8_t {
   None = 0,
   TooShort,  // fewer bytes than the header
   Version,   // not kVersion

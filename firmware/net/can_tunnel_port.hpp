@@ -103,7 +103,11 @@ class CanTunnelPort {
     for (int budget = kDrainBudget; budget > 0 && kRing - count_ >= cantunnel::kMaxFrames; --budget) {
       hal::Endpoint from;
       const std::int32_t n = link_.receive(buf_, from);
-      if (n == 0) return;
+      if (n == hal::kNoDatagram) return;
+      if (n == hal::kEmptyDatagram) {  // no header: malformed
+        ++c_.malformed;
+        continue;
+      }
       if (n < 0) {
         ++c_.rx_too_big;
         continue;

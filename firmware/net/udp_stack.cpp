@@ -262,10 +262,11 @@ std::int32_t UdpStack::pop(std::size_t local, std::span<std::uint8_t> buf, hal::
   --q.count;
   if (q.len[i] > buf.size()) {
     ++n_.drop_too_big;
-    return -1;
+    return hal::kDatagramError;
   }
-  copy(buf.data(), slot_data(local, i), q.len[i]);
   from = q.from[i];
+  if (q.len[i] == 0) return hal::kEmptyDatagram;
+  copy(buf.data(), slot_data(local, i), q.len[i]);
   return static_cast<std::int32_t>(q.len[i]);
 }
 

@@ -158,7 +158,7 @@ class UdpPort {
       const std::int32_t n = mac_.receive(frame_);
       if (n <= 0) return 0;
       const std::size_t r = stack_.on_frame(std::span<const std::uint8_t>(frame_.data(), static_cast<std::size_t>(n)), reply_);
-      if (r > 0) send_frame(std::span<const std::uint8_t>(reply_.data(), r));
+      if (r > 0) (void)send_frame(std::span<const std::uint8_t>(reply_.data(), r));  // ARP answer: a failure is counted in tx_errors
     }
     return stack_.pop(local, buf, from);
   }

@@ -162,6 +162,17 @@ TEST(UdpStack, DeliversAValidDatagramWithItsSender) {
   LONGS_EQUAL(0xFFFF, checksum_fold(checksum_add(0, std::span<const std::uint8_t>(&g_reply[14], 20))));
 }
 
+TEST(UdpStack, AnEmptyDatagramIsDeliveredAsEmptyNotAsNone) {
+  UdpStack s(our_config());
+  const std::size_t n = robot_frame("", 0);
+  CHECK(n > 0);
+  LONGS_EQUAL(0, s.on_frame(std::span<const std::uint8_t>(g_frame.data(), n), g_reply));
+  hal::Endpoint from;
+  LONGS_EQUAL(hal::kEmptyDatagram, s.pop(g_buf, from));
+  LONGS_EQUAL(kRobotIp, from.ipv4);
+  LONGS_EQUAL(hal::kNoDatagram, s.pop(g_buf, from));
+}
+
 TEST(UdpStack, CorruptionIsCaughtByTheChecksums) {
   UdpStack s(our_config());
   const char msg[] = "payload";

@@ -45,6 +45,7 @@ struct LinkCounters {
   std::uint32_t replies = 0;        // replies sent
   std::uint32_t send_errors = 0;    // send_to failed (WouldBlock / Error)
   std::uint32_t rx_errors = 0;      // receive() returned -1 (socket error or datagram > buffer)
+  std::uint32_t empty = 0;          // zero-length datagrams (also counted as malformed)
   std::uint32_t wrong_peer = 0;     // Fault::RsiWrongPeer
   std::uint32_t malformed = 0;      // Fault::RsiMalformed
   std::uint32_t oversize = 0;       // Fault::RsiOversize
@@ -115,10 +116,13 @@ class RsiLink {
  private:
   PollResult poll_at(bool has_clock, std::uint64_t now_ns) {
     hal::Endpoint from{};
-    const std::int32_t n = port_.receive(std::span<std::uint8_t>(rx_), from);
-    if (n == 0) return {};
+    std::int32_t n = port_.receive(std::span<std::uint8_t>(rx_), from);
+    if (n == hal::kNoDatagram) return {};
     ++c_.datagrams;
-    if (n < 0) {
+    if (n == hal::kEmptyDatagram) {  // parsed as what it is: an empty packet (malformed, no reply)
+      ++c_.empty;
+      n = 0;
+    } else if (n < 0) {
       ++c_.rx_errors;
       return {LinkEvent::RxError, Fault::None, ParseError::Ok};
     }

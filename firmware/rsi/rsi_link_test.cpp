@@ -42,8 +42,9 @@ struct FakePort {
     if (!has_in) return 0;
     has_in = false;
     if (in_len > buf.size()) return -1;
-    for (std::size_t i = 0; i < in_len; ++i) buf[i] = in[i];
     from = in_from;
+    if (in_len == 0) return hal::kEmptyDatagram;
+    for (std::size_t i = 0; i < in_len; ++i) buf[i] = in[i];
     return static_cast<std::int32_t>(in_len);
   }
   hal::IoResult send_to(std::span<const std::uint8_t> buf, const hal::Endpoint& to) {
@@ -174,6 +175,23 @@ TEST(RsiLink, NonDecimalIpocIsMalformedAndNotAnswered) {
   CHECK_EQUAL(3U, link.counters().malformed);
   CHECK_EQUAL(0U, link.counters().accepted);
   CHECK_EQUAL(3U, log.count(Fault::RsiMalformed));
+}
+
+// A zero-length datagram from the robot is input, not silence: counted (empty and malformed),
+// its fault raised, no reply.
+TEST(RsiLink, AnEmptyDatagramIsCountedAsMalformedAndNotAnswered) {
+  FakePort port;
+  FaultLog log;
+  RsiLink link(port, robot_config(), &log);
+  port.put("", kRobot);
+  const PollResult r = link.poll();
+  CHECK(r.event == LinkEvent::Rejected);
+  CHECK(r.fault == Fault::RsiMalformed);
+  CHECK_EQUAL(0, port.sent);
+  CHECK_EQUAL(1U, link.counters().empty);
+  CHECK_EQUAL(1U, link.counters().malformed);
+  CHECK_EQUAL(1U, link.counters().datagrams);
+  CHECK_EQUAL(1U, log.count(Fault::RsiMalformed));
 }
 
 TEST(RsiLink, OldRsiGreetingOnlyBeforeTheFirstGoodPacket) {

@@ -65,7 +65,7 @@ inline constexpr fx::q16 kMaxAngleDeg = fx::q16::from_int(360);
 inline constexpr fx::q16 kMaxAxisDeg = fx::q16::from_int(720);
 inline constexpr std::uint32_t kMaxDelay = 1000000;
 
-enum class ParseError : std::uint8_t {
+enum class [[nodiscard]] ParseError : std::uint8_t {
   Ok = 0,
   Oversize,            // longer than kMaxPacket
   Empty,               // no bytes / only whitespace

@@ -75,6 +75,7 @@ struct RuntimeCounters {
   std::uint32_t rsi_deferred = 0;     // poll_rsi() calls that stopped at their datagram bound
   std::uint32_t sets_applied = 0;     // parameter sets taken (boot included)
   std::uint32_t sets_refused = 0;     // sets refused by apply() (an override made them invalid)
+  std::uint32_t filter_failures = 0;  // the CAN port refused its acceptance filters (retried each tick)
   std::uint16_t step_us = 0, step_max_us = 0;  // packet in -> reply out
 };
 
@@ -294,7 +295,7 @@ class CellRuntime {
   void apply_if_changed() {
     // The node ID changes at an NMT reset communication too, without a new parameter generation:
     // the filters follow whichever ID the node answers on.
-    if (node_.node_id() != node_id_filtered_) set_filters();
+    if (filters_pending_ || node_.node_id() != node_id_filtered_) set_filters();
     if (node_.generation() == applied_generation_) return;
     applied_generation_ = node_.generation();
     const std::uint8_t node_before = node_id_filtered_, base_before = cfg().ati.base_id;
@@ -322,7 +323,10 @@ class CellRuntime {
     node_id_filtered_ = node_.node_id();
     const auto nf = node_.filters();
     const std::array<hal::CanFilter, 3> filters{sensing::ati::base_filter(cfg().ati.base_id), nf[0], nf[1]};
-    (void)can_.set_filters(std::span<const hal::CanFilter>(filters));
+    // A port that refused its filters keeps its old ones (the node would not hear its new ID):
+    // counted, and tried again at every tick until the port takes them.
+    filters_pending_ = can_.set_filters(std::span<const hal::CanFilter>(filters)) != hal::IoResult::Ok;
+    if (filters_pending_) ++n_.filter_failures;
   }
 
   // The bus is shared: the node takes what is addressed to it, the driver the rest.
@@ -386,7 +390,9 @@ class CellRuntime {
     const std::uint64_t limit = packet_since_start ? cfg().rsi_missing_limit_cycles
                                                    : std::max<std::uint64_t>(cfg().rsi_missing_limit_cycles, cfg().rsi.session.gap_cycles);
     if (cycles > limit) {
-      app::on_rsi_gap(cfg(), loop_, static_cast<std::uint32_t>(cycles > 0xFFFFFFFFu ? 0xFFFFFFFFu : cycles));
+      // on_rsi_gap raises its fault in loop_ and dispatches the reaction; the Fault it returns is
+      // for callers without a fault log.
+      (void)app::on_rsi_gap(cfg(), loop_, static_cast<std::uint32_t>(cycles > 0xFFFFFFFFu ? 0xFFFFFFFFu : cycles));
       gap_reported_ = true;
     }
   }
@@ -473,6 +479,7 @@ class CellRuntime {
   app::CellLoopState loop_{};
   app::CellModel model_{};
   sensing::GravityModel gravity_{};
+  bool filters_pending_ = false;  // the port refused the last set_filters()
   std::optional<sensing::ati::AtiDriverCore> driver_;
   std::optional<rsi::RsiLink<Link>> link_;
   Glue glue_{this};

@@ -179,9 +179,12 @@ class AtiDriver {
 
   void start(std::uint64_t now_ns) {
     const hal::CanFilter filter = base_filter(core_.config().base_id);
-    (void)port_.set_filters(std::span<const hal::CanFilter>(&filter, 1));
+    // A port that keeps its old filters still delivers the sensor's frames (the core checks every
+    // ID): counted, not fatal.
+    if (port_.set_filters(std::span<const hal::CanFilter>(&filter, 1)) != hal::IoResult::Ok) ++filter_failures_;
     core_.start(now_ns);
   }
+  std::uint32_t filter_failures() const { return filter_failures_; }
 
   // Bounded work per call: at most kMaxRxPerPoll frames, one transmission.
   void poll(std::uint64_t now_ns) {
@@ -202,6 +205,7 @@ class AtiDriver {
   static constexpr int kMaxRxPerPoll = 32;
 
  private:
+  std::uint32_t filter_failures_ = 0;
   Port& port_;
   FaultLog& log_;
   AtiDriverCore core_;

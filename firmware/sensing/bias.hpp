@@ -25,7 +25,7 @@ struct BiasCaptureConfig {
 };
 inline constexpr std::uint32_t kMaxBiasSamples = 65536;
 
-enum class TareResult : std::uint8_t { Started, RefusedInContact, RefusedBusy, RefusedNotReady, InvalidConfig };
+enum class [[nodiscard]] TareResult : std::uint8_t { Started, RefusedInContact, RefusedBusy, RefusedNotReady, InvalidConfig };
 
 class BiasCapture {
  public:

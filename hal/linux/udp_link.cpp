@@ -99,7 +99,7 @@ std::int32_t UdpLink::receive(std::span<std::uint8_t> buf, Endpoint& from) {
       ++truncated_;
       return -1;
     }
-    if (n == 0) continue;  // an empty datagram carries nothing; 0 means "none waiting"
+    if (n == 0) return kEmptyDatagram;  // 0 means "none waiting": an empty one is told apart
     return static_cast<std::int32_t>(n);
   }
 }

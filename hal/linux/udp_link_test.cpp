@@ -51,9 +51,16 @@ TEST(UdpLink, RoundTripReportsSender) {
   MEMCMP_EQUAL("<Rob/>", buf.data(), 6);
 }
 
+TEST(UdpLink, AnEmptyDatagramIsToldApartFromNone) {
+  CHECK(a.send_to(std::span<const std::uint8_t>(), b.local()) == IoResult::Ok);
+  LONGS_EQUAL(kEmptyDatagram, receive_wait(b, buf, from));
+  CHECK(from == a.local());
+  LONGS_EQUAL(kNoDatagram, b.receive(buf, from));
+}
+
 TEST(UdpLink, TooLargeForBufferDroppedWhole) {
-  a.send_to(bytes("0123456789"), b.local());
-  a.send_to(bytes("ok"), b.local());
+  (void)a.send_to(bytes("0123456789"), b.local());
+  (void)a.send_to(bytes("ok"), b.local());
   std::array<std::uint8_t, 4> small{};
   LONGS_EQUAL(-1, receive_wait(b, small, from));
   LONGS_EQUAL(2, receive_wait(b, small, from));
@@ -69,7 +76,7 @@ TEST(UdpLink, BindConflictIsAClearError) {
 TEST(UdpLink, IcmpRefusalIsNotADatagram) {
   Endpoint gone = b.local();
   b.close();
-  a.send_to(bytes("x"), gone);
+  (void)a.send_to(bytes("x"), gone);
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   LONGS_EQUAL(0, a.receive(buf, from));
 }

@@ -37,8 +37,8 @@ TEST(VirtualCan, DeliversToOthersNotToSender) {
 TEST(VirtualCan, FiltersAndBadDlc) {
   const CanFilter f[] = {{0x200, 0x7F0}};
   CHECK(b->set_filters(f) == IoResult::Ok);
-  a->send(frame(0x123));
-  a->send(frame(0x20A));
+  (void)a->send(frame(0x123));
+  (void)a->send(frame(0x20A));
   CanFrame r;
   CHECK(b->receive(r) == IoResult::Ok);
   UNSIGNED_LONGS_EQUAL(0x20A, r.id);
@@ -49,7 +49,7 @@ TEST(VirtualCan, FiltersAndBadDlc) {
 }
 
 TEST(VirtualCan, RxOverflowCounted) {
-  for (std::size_t i = 0; i < VirtualCanPort::kQueue + 3; ++i) a->send(frame(0x10));
+  for (std::size_t i = 0; i < VirtualCanPort::kQueue + 3; ++i) (void)a->send(frame(0x10));
   UNSIGNED_LONGS_EQUAL(3, b->status().rx_overflows);
   UNSIGNED_LONGS_EQUAL(VirtualCanPort::kQueue, b->pending());
 }
@@ -57,9 +57,9 @@ TEST(VirtualCan, RxOverflowCounted) {
 TEST(VirtualCan, DelayHoldsFramesUntilClockPasses) {
   bus.set_clock(&clock);
   bus.set_delay_ns(500'000);
-  a->send(frame(0x1, 1));
+  (void)a->send(frame(0x1, 1));
   clock.advance_us(100);
-  a->send(frame(0x1, 2));
+  (void)a->send(frame(0x1, 2));
   CanFrame r;
   CHECK(b->receive(r) == IoResult::WouldBlock);
   UNSIGNED_LONGS_EQUAL(2, bus.in_flight());
@@ -75,9 +75,9 @@ TEST(VirtualCan, DelayHoldsFramesUntilClockPasses) {
 TEST(VirtualCan, LateFrameHoldsBackLaterFramesInOrder) {
   bus.set_clock(&clock);
   bus.delay_every(2, 1'000'000);  // frame 2 is 1 ms late
-  a->send(frame(0x1, 1));
-  a->send(frame(0x1, 2));
-  a->send(frame(0x1, 3));
+  (void)a->send(frame(0x1, 1));
+  (void)a->send(frame(0x1, 2));
+  (void)a->send(frame(0x1, 3));
   CanFrame r;
   CHECK(b->receive(r) == IoResult::Ok);
   UNSIGNED_LONGS_EQUAL(1, r.data[0]);
@@ -91,7 +91,7 @@ TEST(VirtualCan, LateFrameHoldsBackLaterFramesInOrder) {
 
 TEST(VirtualCan, DelayWithoutClockIsImmediate) {
   bus.set_delay_ns(1'000'000);
-  a->send(frame(0x1));
+  (void)a->send(frame(0x1));
   UNSIGNED_LONGS_EQUAL(1, b->pending());
 }
 
@@ -115,14 +115,14 @@ TEST(VirtualCan, BusOffNodeReceivesNothing) {
   b->force_bus_off(true);
   b->force_bus_off(true);  // still one bus-off event
   UNSIGNED_LONGS_EQUAL(1, b->status().bus_off_count);
-  a->send(frame(0x1));
+  (void)a->send(frame(0x1));
   UNSIGNED_LONGS_EQUAL(0, b->pending());
 }
 
 TEST(VirtualCan, DropAndCorruptEveryNth) {
   bus.drop_every(3);
   bus.corrupt_every(2);
-  for (int i = 0; i < 6; ++i) a->send(frame(0x1, 0x10));
+  for (int i = 0; i < 6; ++i) (void)a->send(frame(0x1, 0x10));
   UNSIGNED_LONGS_EQUAL(2, bus.frames_dropped());
   UNSIGNED_LONGS_EQUAL(4, b->pending());
   CanFrame r;

@@ -11,7 +11,8 @@ std::int32_t VirtualDatagramPort::receive(std::span<std::uint8_t> buf, Endpoint&
   head_ = (head_ + 1) % kQueue;
   --count_;
   from = d.from;
-  if (d.len > buf.size()) return -1;  // dropped whole, as the contract says
+  if (d.len > buf.size()) return kDatagramError;  // dropped whole, as the contract says
+  if (d.len == 0) return kEmptyDatagram;
   std::copy_n(d.bytes.begin(), d.len, buf.begin());
   return static_cast<std::int32_t>(d.len);
 }

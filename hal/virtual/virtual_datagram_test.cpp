@@ -46,17 +46,24 @@ TEST(VirtualDatagram, BindRejectsDuplicateEndpoint) {
 }
 
 TEST(VirtualDatagram, ForeignPeerIsReportedNotFiltered) {
-  net.inject(kOther, bytes("x"), kSensor);
+  (void)net.inject(kOther, bytes("x"), kSensor);
   LONGS_EQUAL(1, sensor->receive(buf, from));
   CHECK(from == kOther);
 }
 
 TEST(VirtualDatagram, OversizeForBufferIsDroppedWhole) {
-  robot->send_to(bytes("0123456789"), kSensor);
-  robot->send_to(bytes("ok"), kSensor);
+  (void)robot->send_to(bytes("0123456789"), kSensor);
+  (void)robot->send_to(bytes("ok"), kSensor);
   std::array<std::uint8_t, 4> small{};
   LONGS_EQUAL(-1, sensor->receive(small, from));
   LONGS_EQUAL(2, sensor->receive(small, from));
+}
+
+TEST(VirtualDatagram, AnEmptyDatagramIsToldApartFromNone) {
+  (void)robot->send_to(std::span<const std::uint8_t>(), kSensor);
+  LONGS_EQUAL(kEmptyDatagram, sensor->receive(buf, from));
+  CHECK(from == kRobot);
+  LONGS_EQUAL(kNoDatagram, sensor->receive(buf, from));
 }
 
 TEST(VirtualDatagram, TooLargeForLinkIsError) {
@@ -65,15 +72,15 @@ TEST(VirtualDatagram, TooLargeForLinkIsError) {
 }
 
 TEST(VirtualDatagram, UnroutableAndQueueOverflowCounted) {
-  robot->send_to(bytes("a"), Endpoint{0x01020304, 1});
+  (void)robot->send_to(bytes("a"), Endpoint{0x01020304, 1});
   UNSIGNED_LONGS_EQUAL(1, net.unroutable());
-  for (std::size_t i = 0; i < VirtualDatagramPort::kQueue + 2; ++i) robot->send_to(bytes("a"), kSensor);
+  for (std::size_t i = 0; i < VirtualDatagramPort::kQueue + 2; ++i) (void)robot->send_to(bytes("a"), kSensor);
   UNSIGNED_LONGS_EQUAL(2, sensor->overflows());
 }
 
 TEST(VirtualDatagram, DropAndDelay) {
   net.drop_every(2);
-  for (int i = 0; i < 4; ++i) robot->send_to(bytes("a"), kSensor);
+  for (int i = 0; i < 4; ++i) (void)robot->send_to(bytes("a"), kSensor);
   UNSIGNED_LONGS_EQUAL(2, net.dropped());
   UNSIGNED_LONGS_EQUAL(2, sensor->pending());
   net.drop_every(0);
@@ -81,7 +88,7 @@ TEST(VirtualDatagram, DropAndDelay) {
   }
   net.set_clock(&clock);
   net.set_delay_ns(4'000'000);  // one RSI cycle late
-  robot->send_to(bytes("late"), kSensor);
+  (void)robot->send_to(bytes("late"), kSensor);
   LONGS_EQUAL(0, sensor->receive(buf, from));
   clock.advance_us(3999);
   LONGS_EQUAL(0, sensor->receive(buf, from));

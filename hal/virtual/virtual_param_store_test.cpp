@@ -29,7 +29,7 @@ TEST(VirtualParamStore, EmptyThenRoundTrip) {
 }
 
 TEST(VirtualParamStore, FailedSaveKeepsOld) {
-  store.save(old_rec);
+  (void)store.save(old_rec);
   store.fail_next_saves(1);
   CHECK(store.save(new_rec) == IoResult::Error);
   LONGS_EQUAL(4, store.load(out));
@@ -39,7 +39,7 @@ TEST(VirtualParamStore, FailedSaveKeepsOld) {
 }
 
 TEST(VirtualParamStore, PowerCutAtomicKeepsOld) {
-  store.save(old_rec);
+  (void)store.save(old_rec);
   store.cut_power_in_next_save(2);
   CHECK(store.save(new_rec) == IoResult::Error);
   store.load(out);
@@ -48,7 +48,7 @@ TEST(VirtualParamStore, PowerCutAtomicKeepsOld) {
 
 TEST(VirtualParamStore, PowerCutTornLeavesPrefixAndErasedBytes) {
   store.set_torn_writes(true);
-  store.save(old_rec);
+  (void)store.save(old_rec);
   store.cut_power_in_next_save(2);
   CHECK(store.save(new_rec) == IoResult::Error);
   LONGS_EQUAL(4, store.load(out));
@@ -57,7 +57,7 @@ TEST(VirtualParamStore, PowerCutTornLeavesPrefixAndErasedBytes) {
 }
 
 TEST(VirtualParamStore, CorruptAndUnreadable) {
-  store.save(old_rec);
+  (void)store.save(old_rec);
   CHECK(store.corrupt(3, 0x80));
   CHECK_FALSE(store.corrupt(4, 0x80));
   store.load(out);

@@ -18,6 +18,7 @@
 #include "host-tools/lib/params/sdo_client.hpp"
 #include "host-tools/lib/params/sim_device.hpp"
 #include "host-tools/lib/params/udp_can_link.hpp"
+#include "host-tools/lib/text/key_value.hpp"
 
 namespace {
 
@@ -38,6 +39,10 @@ const char* kUsage =
     "  nmt start|stop|preop|reset|reset-comm\n"
     "  cmd enable|disable|approach|retract|reset|tare\n"
     "  faults                 error register and fault history (0x1001, 0x1003)\n"
+    "  dump [FILE]            the stored configuration as a text parameter file (name = value lines)\n"
+    "  load FILE              write a text parameter file (dump's, or beltforce calib's) through the node,\n"
+    "                         each value checked by the device; add 'then save' to store it. With\n"
+    "                         --sim --store RECORD this makes the record beltforced --param-file loads\n"
     "  watch [SECONDS]        print telemetry (TPDO1/TPDO2), heartbeats and emergencies as they arrive\n"
     "  export-eds [FILE]      CiA 306 EDS of the parameter table (stdout without FILE)\n"
     "  export-md [FILE]       Markdown parameter reference (docs/parameters.md)\n"
@@ -149,12 +154,14 @@ int do_list(Session& s, const std::string& prefix) {
 // Writing a whole array: order the element writes so the axis stays strictly increasing at every
 // step (the device checks each write): elements moving down go first from the left, elements moving
 // up go first from the right.
-void set_array(Session& s, const std::vector<const Entry*>& elems, const std::string& csv) {
+// Returns the number of element writes (0: the array already held these values).
+int set_array(Session& s, const std::vector<const Entry*>& elems, const std::string& csv) {
   std::vector<std::int64_t> want;
   std::size_t start = 0;
   while (start <= csv.size()) {
     const std::size_t comma = csv.find(',', start);
-    const std::string item = csv.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    // items may carry blanks ("1.5, -2, 97.25": the text files' form)
+    const std::string item = bf::text::trim(csv.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     want.push_back(parse_value(*elems[want.size() < elems.size() ? want.size() : 0], item));
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -164,10 +171,79 @@ void set_array(Session& s, const std::vector<const Entry*>& elems, const std::st
                                 " elements, got " + std::to_string(want.size()) + " values");
   std::vector<std::int64_t> have;
   for (const Entry* e : elems) have.push_back(s.read(*e));
+  int writes = 0;
   for (std::size_t k = 0; k < elems.size(); ++k)
-    if (want[k] < have[k]) s.write(*elems[k], want[k]);
+    if (want[k] < have[k]) s.write(*elems[k], want[k]), ++writes;
   for (std::size_t k = elems.size(); k-- > 0;)
-    if (want[k] > have[k]) s.write(*elems[k], want[k]);
+    if (want[k] > have[k]) s.write(*elems[k], want[k]), ++writes;
+  return writes;
+}
+
+// The configuration rows a text parameter file carries: written by the node's users, stored.
+bool in_text_file(const ParamDef& r) { return r.source == Source::Config && r.access == Access::Rw; }
+
+// `dump [FILE]`: every configuration row as `name = value` (arrays as comma lists, no units), the
+// text form `load` reads back.
+int do_dump(Session& s, const std::string& file) {
+  std::string out = "# beltforce parameters (beltforce param dump); write them with: beltforce param ... load FILE then save\n";
+  const ParamDef* last = nullptr;
+  for (const auto& e : entries()) {
+    if (e.row == nullptr || e.row == last || !in_text_file(*e.row)) continue;
+    last = e.row;
+    const std::string name(e.row->name);
+    std::string value;
+    if (e.row->type == PType::Str) {
+      value = s.read_text(e);
+    } else {
+      const auto elems = entries_with_prefix(name);
+      for (const Entry* x : elems) {
+        if (x->row != e.row) continue;
+        value += (value.empty() ? "" : ", ") + format_value(*x, s.read(*x));
+      }
+    }
+    out += name + " = " + value + "\n";
+  }
+  write_out(out, file);
+  return 0;
+}
+
+// `load FILE`: a text parameter file (what `dump` and `beltforce calib` write: `name = value`
+// lines, arrays as comma lists, '#' comments) written row by row through the node, so the device's
+// own range and consistency checks decide; unchanged values are not written. Stops at the first
+// refusal, naming the line; nothing is stored until a `save` follows. With --sim --store FILE this
+// is how a text file becomes the binary record `beltforced --param-file` loads.
+int do_load(Session& s, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line, key, value;
+  int n = 0, written = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto kind = bf::text::split_key_value(line, key, value);
+    if (kind == bf::text::LineKind::Blank) continue;
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    if (kind == bf::text::LineKind::Malformed) throw std::invalid_argument(where + "expected 'name = value', got '" + line + "'");
+    try {
+      const auto elems = entries_with_prefix(key);
+      if (elems.size() > 1 && elems.front()->row != nullptr && elems.front()->row->type != PType::Str &&
+          elems.front()->row->count > 0 && key == std::string(elems.front()->row->name)) {
+        if (set_array(s, elems, value) == 0) continue;
+      } else {
+        const Entry& e = resolve(key);
+        if (e.row == nullptr || !in_text_file(*e.row)) throw std::invalid_argument("'" + key + "' is not a stored configuration parameter");
+        const auto bytes = parse_wire(e, value);
+        if (entry_type(e) == PType::Str ? s.read_text(e) == value : s.read(e) == parse_value(e, value)) continue;
+        s.sdo().download(e.index, e.sub, bytes);
+      }
+      ++written;
+    } catch (const SdoError& err) {
+      throw SdoError(err.code(), err.index(), err.sub(), where + key + ": " + err.what());
+    } catch (const std::invalid_argument& err) {
+      throw std::invalid_argument(where + err.what());
+    }
+  }
+  std::printf("%s: %d lines, %d parameters written\n", path.c_str(), n, written);
+  return 0;
 }
 
 std::string fault_text(std::uint16_t n) {
@@ -300,6 +376,8 @@ int do_action(Session& s, const std::vector<std::string>& a) {
     return 0;
   }
   if (act == "faults") return do_faults(s);
+  if (act == "load") return do_load(s, arg(1));
+  if (act == "dump") return do_dump(s, a.size() > 1 ? a[1] : "");
   if (act == "watch") return do_watch(s, a.size() > 1 ? std::stod(a[1]) : 5.0);
   throw std::invalid_argument("unknown action '" + act + "' (see --help)");
 }

@@ -16,6 +16,7 @@
 #include "host-tools/lib/params/sdo_client.hpp"
 #include "host-tools/lib/params/sim_device.hpp"
 #include "tests/host/run_command.hpp"
+#include "tests/host/scratch_dir.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -303,4 +304,51 @@ TEST(ParamCli, PrintsValuesAndAbortMeanings) {
   LONGS_EQUAL(1, st);
   out = run_cmd(bin + " param --sim bogus", &st);
   LONGS_EQUAL(1, st);
+}
+
+// A text parameter file (what `beltforce calib` writes, or `dump` prints) becomes the binary record
+// beltforced --param-file loads: `load` writes it through the firmware's node (its checks decide),
+// `save` stores it, and a fresh node booting from that file store runs the values. A refused line
+// is named and nothing is stored.
+TEST(ParamCli, ATextFileLoadsIntoTheRecordTheDaemonBootsFrom) {
+  const std::string bin = std::string(BF_BIN_DIR) + "/beltforce";
+  const bf::testing::ScratchDir dir("param_load");
+  const std::string record = dir / "params.bin", text = dir / "cell.txt", bad = dir / "bad.txt", dumped = dir / "dump.txt";
+  {
+    std::ofstream f(text);
+    f << "# from beltforce calib\ngravity.weight_n = 42.5\ngravity.cog_mm = 1.5, -2, 97.25\ncell.f_ref_n = 18\n";
+  }
+  int st = -1;
+  std::string out = run_cmd(bin + " param --sim --store " + record + " load " + text + " then save", &st);
+  LONGS_EQUAL_TEXT(0, st, out.c_str());
+  CHECK_TEXT(out.find("3 parameters written") != std::string::npos, out.c_str());
+  // What the daemon does at boot: a node on the same file store loads the record.
+  SimDevice booted(record);
+  SdoClient c(booted, 0x10, 1000);
+  LONGS_EQUAL(bf::fx::q16::from_double(42.5).raw(), read_int(c, resolve("gravity.weight_n")));
+  LONGS_EQUAL(bf::fx::q16::from_double(97.25).raw(), read_int(c, resolve("gravity.cog_mm[2]")));
+  LONGS_EQUAL(bf::fx::q16::from_int(18).raw(), read_int(c, resolve("cell.f_ref_n")));
+  // dump prints the stored set in the same form; loading it back changes nothing.
+  out = run_cmd(bin + " param --sim --store " + record + " dump " + dumped + " then load " + dumped, &st);
+  LONGS_EQUAL_TEXT(0, st, out.c_str());
+  CHECK_TEXT(out.find("0 parameters written") != std::string::npos, out.c_str());
+  std::ifstream d(dumped);
+  const std::string dump((std::istreambuf_iterator<char>(d)), std::istreambuf_iterator<char>());
+  CHECK_TEXT(dump.find("gravity.cog_mm = 1.5, -2, 97.25\n") != std::string::npos, dump.c_str());
+  CHECK_TEXT(dump.find("cell.f_ref_n = 18\n") != std::string::npos, dump.c_str());
+  // Out of range on line 3: refused with the file, line and abort meaning; the record keeps 18.
+  {
+    std::ofstream f(bad);
+    f << "cell.f_ref_n = 20\n\ngravity.weight_n = 5000\n";
+  }
+  out = run_cmd(bin + " param --sim --store " + record + " load " + bad + " then save", &st);
+  LONGS_EQUAL(1, st);
+  CHECK_TEXT(out.find("bad.txt:3: gravity.weight_n") != std::string::npos, out.c_str());
+  CHECK_TEXT(out.find("value of parameter written too high") != std::string::npos, out.c_str());
+  SimDevice again(record);
+  SdoClient c2(again, 0x10, 1000);
+  LONGS_EQUAL(bf::fx::q16::from_int(18).raw(), read_int(c2, resolve("cell.f_ref_n")));
+  out = run_cmd(bin + " param --sim load " + dir / "missing.txt", &st);
+  CHECK(st != 0);
+  CHECK_TEXT(out.find("cannot read") != std::string::npos, out.c_str());
 }

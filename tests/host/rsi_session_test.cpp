@@ -46,7 +46,7 @@ struct RobotSockets {
 };
 
 void send(bf::hal::VirtualDatagramPort* from, const std::string& p) {
-  from->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(p.data()), p.size()), kCell);
+  (void)from->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(p.data()), p.size()), kCell);
 }
 
 // One old-RSI session of `cycles` packets (the greeting first) from `port`, served by `link`.
@@ -75,7 +75,7 @@ struct LinkRig {
       for (;;) {
         const auto r = link.poll(t);
         if (r.event == bf::rsi::LinkEvent::Idle) break;
-        if (r.event == bf::rsi::LinkEvent::Packet) link.reply(bf::rsi::SenReply{});
+        if (r.event == bf::rsi::LinkEvent::Packet) (void)link.reply(bf::rsi::SenReply{});
       }
       std::array<std::uint8_t, 2048> buf{};
       bf::hal::Endpoint from{};

@@ -114,7 +114,7 @@ struct Rig {
   void cycle() {
     if (robot_sends && robot.running()) {
       const std::string pkt = robot.next_packet();
-      robot_udp->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), kCell);
+      (void)robot_udp->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), kCell);
     }
     for (int i = 0; i < kSubsteps; ++i) substep();
     std::array<std::uint8_t, 2048> buf{};

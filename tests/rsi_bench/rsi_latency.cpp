@@ -174,7 +174,7 @@ class SensorThread {
   SensorThread(const std::string& ifname, int rt) {
     if (!port_.open(ifname)) throw std::runtime_error("CAN " + ifname + ": " + port_.error());
     const hal::CanFilter f[] = {sensing::ati::base_filter(sensing::ati::kDefaultBaseId)};
-    port_.set_filters(f);
+    if (port_.set_filters(f) != hal::IoResult::Ok) throw std::runtime_error("CAN " + ifname + ": filters refused");
     t_ = std::thread([this, rt] {
       if (rt > 0) {
         sched_param sp{};

@@ -110,7 +110,7 @@ FRefRun run_fref(const std::string& ifname) {
   hal::SocketCanPort plc;
   CHECK(plc.open(ifname));
   const hal::CanFilter mine[] = {{0x190, 0x7FF}, {0x590, 0x7FF}};  // TPDO1, SDO responses of node 0x10
-  plc.set_filters(mine);
+  CHECK(plc.set_filters(mine) == bf::hal::IoResult::Ok);
 
   std::uint16_t port = 0;
   {
@@ -177,7 +177,7 @@ FRefRun run_fref(const std::string& ifname) {
     ++cycles;
     const auto cycle_start = std::chrono::steady_clock::now();
     const std::string pkt = robot.next_packet();
-    r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
+    (void)r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
               hal::Endpoint{kLoopback, port});
     // The robot waits for the reply (up to 100 ms) instead of holding after 4 ms: on a loaded
     // emulator beltforced, below the emulators, is sometimes slower than a cycle, and a robot that
@@ -202,15 +202,15 @@ FRefRun run_fref(const std::string& ifname) {
       nmt.dlc = 2;
       nmt.data[0] = 0x01;  // start: operational, TPDOs on
       nmt.data[1] = 0x10;
-      plc.send(nmt);
+      (void)plc.send(nmt);
       started = true;
     }
     if (started && !unlocked && t > kWriteAt - 0.1) {
-      plc.send(sdo_download(0x2000, 0, params::kUnlockSignature));
+      (void)plc.send(sdo_download(0x2000, 0, params::kUnlockSignature));
       unlocked = true;
     }
     if (unlocked && !written && t > kWriteAt) {
-      plc.send(sdo_download(0x2200, 0, static_cast<std::uint32_t>(fx::q16::from_int(20).raw())));
+      (void)plc.send(sdo_download(0x2200, 0, static_cast<std::uint32_t>(fx::q16::from_int(20).raw())));
       written = true;
     }
     hal::CanFrame f;

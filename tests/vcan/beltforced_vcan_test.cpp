@@ -179,7 +179,7 @@ TEST(BeltforcedOverVcan, AnswersEveryCycleAndStopsSafely) {
     emu::RobotEmulator again(rc);
     while (sending) {
       const std::string pkt = again.next_packet();
-      r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
+      (void)r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()),
                 hal::Endpoint{kLoopback, port});
       again.end_cycle();
       std::this_thread::sleep_for(std::chrono::milliseconds(4));
@@ -225,7 +225,7 @@ TEST(BeltforcedOverVcan, ForeignSenderIsNeverAnswered) {
   CHECK(r.open(hal::Endpoint{kLoopback, 0}));
   const std::string pkt = robot.next_packet();
   for (int i = 0; i < 5; ++i)
-    r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), hal::Endpoint{kLoopback, port});
+    (void)r.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), hal::Endpoint{kLoopback, port});
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::array<std::uint8_t, 1024> buf{};
   hal::Endpoint from{};
@@ -241,7 +241,7 @@ TEST(BeltforcedOverVcan, CanopenNodeSharesTheBusWithTheSensor) {
   hal::SocketCanPort master;  // a CANopen master / PLC on the same bus
   CHECK(master.open(ifname));
   const hal::CanFilter node_frames[] = {{0x700, 0x780}, {0x580, 0x780}};  // heartbeat/boot-up, SDO responses
-  master.set_filters(node_frames);
+  CHECK(master.set_filters(node_frames) == bf::hal::IoResult::Ok);
   const std::uint16_t port = free_udp_port();
   Child d({std::string(BF_BIN_DIR) + "/beltforced", "--can", ifname, "--robot", "127.0.0.1", "--rsi-bind",
            "127.0.0.1:" + std::to_string(port), "--no-realtime", "--watchdog", "none", "--param-file", "/tmp/bf_none.bin"});

@@ -44,7 +44,7 @@ TEST(CanUtils, CandumpSeesExactlyTheFramesWeSend) {
   std::string line;
   bool synced = false;
   for (int i = 0; i < 100 && !synced; ++i) {
-    port.send(make(0x7EE, {0x5A}));
+    (void)port.send(make(0x7EE, {0x5A}));
     while (dump.read_line(line, 20))
       if (strip_time(line) == ifname + " 7EE#5A") synced = true;
   }
@@ -73,7 +73,7 @@ TEST(CanUtils, CansendFramesReachThePortThroughItsFilter) {
   SocketCanPort port;
   CHECK(port.open(ifname));
   const CanFilter board[] = {{0x200, 0x7F0}};
-  port.set_filters(board);
+  CHECK(port.set_filters(board) == bf::hal::IoResult::Ok);
   LONGS_EQUAL(0, bf::vcan_test::run("cansend " + ifname + " 123#11"));  // filtered out
   LONGS_EQUAL(0, bf::vcan_test::run("cansend " + ifname + " 200#0102030405060708"));
   LONGS_EQUAL(0, bf::vcan_test::run("cansend " + ifname + " 201#AABBCCDDEEFF"));
@@ -97,7 +97,7 @@ TEST(CanUtils, CangenBurstAllCounted) {
   SocketCanPort port;
   CHECK(port.open(ifname));
   const CanFilter only[] = {{0x333, 0x7FF}};
-  port.set_filters(only);
+  CHECK(port.set_filters(only) == bf::hal::IoResult::Ok);
   // 500 back-to-back frames overrun the default socket queue (~280 frames): every one is either
   // received or counted as dropped; the drop count arrives with the trailing frame
   LONGS_EQUAL(0, bf::vcan_test::run("cangen " + ifname + " -n 500 -g 0 -I 333 -L 8 -D i"));

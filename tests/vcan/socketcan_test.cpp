@@ -101,7 +101,7 @@ TEST(SocketCanVcan, EmptyQueueIsWouldBlockNotAWait) {
 TEST(SocketCanVcan, KernelFilterPassesOnlyTheSensorBoard) {
   const CanFilter board[] = {{0x200, 0x7F0}};  // ATI base 0x20: IDs 0x200..0x20F
   CHECK(rx.set_filters(board) == IoResult::Ok);
-  for (std::uint32_t id : {0x123u, 0x200u, 0x1FFu, 0x205u, 0x210u, 0x20Fu}) tx.send(make(id, 1));
+  for (std::uint32_t id : {0x123u, 0x200u, 0x1FFu, 0x205u, 0x210u, 0x20Fu}) (void)tx.send(make(id, 1));
   auto got = drain(rx);
   UNSIGNED_LONGS_EQUAL(3, got.size());
   UNSIGNED_LONGS_EQUAL(0x200, got[0].id);
@@ -109,10 +109,10 @@ TEST(SocketCanVcan, KernelFilterPassesOnlyTheSensorBoard) {
   UNSIGNED_LONGS_EQUAL(0x20F, got[2].id);
   const CanFilter two[] = {{0x123, 0x7FF}, {0x300, 0x700}};
   CHECK(rx.set_filters(two) == IoResult::Ok);
-  for (std::uint32_t id : {0x123u, 0x124u, 0x3ABu}) tx.send(make(id, 0));
+  for (std::uint32_t id : {0x123u, 0x124u, 0x3ABu}) (void)tx.send(make(id, 0));
   UNSIGNED_LONGS_EQUAL(2, drain(rx).size());
   CHECK(rx.set_filters({}) == IoResult::Ok);  // empty list: everything
-  for (std::uint32_t id : {0x001u, 0x7FFu}) tx.send(make(id, 0));
+  for (std::uint32_t id : {0x001u, 0x7FFu}) (void)tx.send(make(id, 0));
   UNSIGNED_LONGS_EQUAL(2, drain(rx).size());
 }
 
@@ -129,12 +129,12 @@ TEST(SocketCanVcan, ErrorFramesDecodedIntoStatusNeverDelivered) {
   UNSIGNED_LONGS_EQUAL(1, s.error_frames);
 
   CHECK(inj.write(err(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_PASSIVE, 130, 4)));
-  rx.receive(f);
+  (void)rx.receive(f);
   CHECK(rx.status().state == CanBusState::ErrorPassive);
   UNSIGNED_LONGS_EQUAL(130, rx.status().tx_errors);
 
   CHECK(inj.write(err(CAN_ERR_BUSOFF, 0, 0, 0)));
-  tx.send(make(0x10, 1));  // a data frame after the error frame is still delivered
+  (void)tx.send(make(0x10, 1));  // a data frame after the error frame is still delivered
   CHECK(rx.receive(f) == IoResult::Ok);
   UNSIGNED_LONGS_EQUAL(0x10, f.id);
   s = rx.status();
@@ -143,18 +143,18 @@ TEST(SocketCanVcan, ErrorFramesDecodedIntoStatusNeverDelivered) {
   CHECK(s.tx_errors >= 256);
 
   CHECK(inj.write(err(CAN_ERR_RESTARTED, 0, 0, 0)));
-  rx.receive(f);
+  (void)rx.receive(f);
   CHECK(rx.status().state == CanBusState::ErrorActive);
   UNSIGNED_LONGS_EQUAL(4, rx.status().error_frames);
 }
 
 TEST(SocketCanVcan, ErrorFramesPassKernelDataFilters) {
   const CanFilter board[] = {{0x200, 0x7F0}};
-  rx.set_filters(board);
+  CHECK(rx.set_filters(board) == bf::hal::IoResult::Ok);
   RawInjector inj(ifname);
   inj.write(err(CAN_ERR_BUSOFF, 0, 0, 0));
   CanFrame f;
-  rx.receive(f);
+  (void)rx.receive(f);
   CHECK(rx.status().state == CanBusState::BusOff);
 }
 
@@ -181,7 +181,7 @@ TEST(SocketCanVcan, SocketQueueOverflowIsCountedExactly) {
   auto got = drain(rx);
   // The kernel reports drops with the next frame it does queue (SO_RXQ_OVFL rides on that
   // frame), so the count is known once one more frame has arrived after the burst.
-  tx.send(make(0x56, 1));
+  (void)tx.send(make(0x56, 1));
   const auto tail = drain(rx);
   UNSIGNED_LONGS_EQUAL(1, tail.size());
   const CanStatus s = rx.status();

@@ -52,7 +52,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const bf::hal::CanFilter board = ati::base_filter(ati::kDefaultBaseId);
-  port.set_filters(std::span<const bf::hal::CanFilter>(&board, 1));
+  if (port.set_filters(std::span<const bf::hal::CanFilter>(&board, 1)) != bf::hal::IoResult::Ok) {
+    std::fprintf(stderr, "vcan_latency_bench: filters refused\n");
+    return 1;
+  }
 
   const int tx = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   sockaddr_can addr{};

@@ -33,7 +33,7 @@ void CanBridge::run_once(int timeout_ms) {
     hal::Endpoint from;
     const std::int32_t n = link_.receive(buf, from);
     if (n == 0) break;
-    if (n < 0) {  // larger than any valid datagram
+    if (n < 0) {  // larger than any valid datagram, or empty
       ++st_.malformed;
       continue;
     }

@@ -269,7 +269,8 @@ class FirmwareDut final : public Dut {
     emu::RobotEmulator& robot = world_.robot();
     if (robot.running()) {
       const std::string pkt = robot.next_packet();
-      robot_udp_->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), kCell);
+      // The virtual net routes to a bound port or refuses; a refused packet shows as a late cycle.
+      (void)robot_udp_->send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(pkt.data()), pkt.size()), kCell);
     }
     const std::uint64_t sub_ns = static_cast<std::uint64_t>(sc_.cycle_ms) * 1'000'000u / kSub;
     for (int i = 0; i < kSub; ++i) {

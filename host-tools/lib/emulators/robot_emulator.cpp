@@ -403,7 +403,7 @@ RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
       auto l = lock();
       g = emu.next_packet();
     }
-    send(g);
+    if (send(g) != hal::IoResult::Ok) ++s.counters.send_errors;
     collect(link, emu, o, t, t + window_ns, s, foreign);
     t_next += cycle_ns;
   }
@@ -422,7 +422,7 @@ RobotSummary run_udp(RobotEmulator& emu, const UdpRunOptions& o) {
       pkt = emu.next_packet();
     }
     const std::uint64_t t_tx = o.before_cycle ? clock.now_ns() : t_send;  // latency excludes the hook
-    send(pkt);
+    if (send(pkt) != hal::IoResult::Ok) ++s.counters.send_errors;
     collect(link, emu, o, t_tx, t_next + window_ns, s, foreign);
     {
       auto l = lock();

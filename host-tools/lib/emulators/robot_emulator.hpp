@@ -64,6 +64,7 @@ struct RobotCounters {
   std::uint64_t foreign = 0;        // datagrams from somebody other than the sensor (run_udp)
   std::uint64_t holdon_repeats = 0; // late cycles in which HOLDON re-applied the last increment
   std::uint64_t sender_slips = 0;   // run_udp: the emulator itself woke a cycle or more too late
+  std::uint64_t send_errors = 0;    // run_udp: the robot's own sendto failed (the cycle then goes late)
 };
 
 struct RobotSummary {

@@ -60,7 +60,9 @@ struct VirtualRsiResponder::Impl {
   std::uint64_t replies = 0;
 
   std::optional<std::string> roundtrip(hal::VirtualDatagramPort& from, std::string_view p) {
-    from.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(p.data()), p.size()), kSensor);
+    if (from.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(p.data()), p.size()), kSensor) !=
+        hal::IoResult::Ok)
+      return std::nullopt;
     serve_one(*link, cfg, lim, st, replies);
     std::array<std::uint8_t, 2048> buf{};
     hal::Endpoint src{};
