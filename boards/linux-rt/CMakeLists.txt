@@ -22,4 +22,14 @@ endif()
 if(TARGET vcan_tests)
   # the real-time cell test runs `beltforce sim cell --realtime`, which starts beltforced
   add_dependencies(vcan_tests beltforced beltforce)
+  # beltforced with the allocation counter around its serving loop (tests/alloc/alloc_hook.hpp);
+  # BeltforcedOverVcan.NothingAllocatesWhileServing runs it. Not under sanitizers (ASan owns malloc).
+  if(NOT BF_SANITIZE)
+    add_executable(beltforced_alloc_watch ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${PROJECT_SOURCE_DIR}/tests/alloc/alloc_hook.cpp
+                                          ${PROJECT_SOURCE_DIR}/tests/alloc/daemon_alloc_watch.cpp)
+    target_link_libraries(beltforced_alloc_watch PRIVATE beltforced_core)
+    target_compile_options(beltforced_alloc_watch PRIVATE -Wconversion -Wshadow -Werror)
+    bf_host_flags(beltforced_alloc_watch)
+    add_dependencies(vcan_tests beltforced_alloc_watch)
+  endif()
 endif()

@@ -9,6 +9,11 @@
 #include "boards/linux-rt/options.hpp"
 #include "boards/linux-rt/rt_setup.hpp"
 
+// Defined only in beltforced_alloc_watch (tests/alloc/daemon_alloc_watch.cpp): the allocation
+// counter around the serving loop. Weak: null in beltforced itself.
+extern "C" __attribute__((weak)) void bf_alloc_watch_start();
+extern "C" __attribute__((weak)) void bf_alloc_watch_report();
+
 int main(int argc, char** argv) {
   using namespace bf::linuxrt;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -38,5 +43,8 @@ int main(int argc, char** argv) {
     for (volatile bool forever = true; forever;)
       if (opt.test_hang == "stop") pause();
   }
-  return daemon.run();
+  if (bf_alloc_watch_start != nullptr) bf_alloc_watch_start();
+  const int rc = daemon.run();
+  if (bf_alloc_watch_report != nullptr) bf_alloc_watch_report();
+  return rc;
 }

@@ -11,10 +11,13 @@
 #include <signal.h>
 #include <sys/mman.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "firmware/params/param_record.hpp"
 #include "hal/linux/file_param_store.hpp"
@@ -275,6 +278,70 @@ TEST(BeltforcedOverVcan, CanopenNodeSharesTheBusWithTheSensor) {
   std::printf("\n  daemon with CANopen traffic: %s\n", line.c_str());
   CHECK(d.signal(SIGTERM));
   LONGS_EQUAL(0, d.wait());
+}
+
+// "Nothing allocates after start-up", held to on the daemon itself: beltforced_alloc_watch is
+// beltforced with a process-wide malloc/new counter around Daemon::run() (tests/alloc). It serves
+// a robot approaching on a sensor's forces, a PLC's SDO reads and writes, a status print and the
+// safe stop; every allocation in that time, on any thread, is counted.
+TEST(BeltforcedOverVcan, NothingAllocatesWhileServing) {
+  SensorThread sensor(ifname);
+  hal::SocketCanPort plc;
+  CHECK(plc.open(ifname));
+  const hal::CanFilter sdo_answers[] = {{0x590, 0x7FF}};
+  CHECK(plc.set_filters(sdo_answers) == bf::hal::IoResult::Ok);
+  const std::uint16_t port = free_udp_port();
+  const std::string params = "/tmp/bf_vcan_params_alloc_" + std::to_string(getpid()) + ".bin";
+  write_vm_params(params);
+  std::vector<std::string> args = daemon_args(ifname, port, params, {"--no-realtime", "--approach-on-start", "yes"});
+  args[0] = std::string(BF_BIN_DIR) + "/beltforced_alloc_watch";
+  Child d(args);
+  std::string line, log;
+  CHECK_TEXT(d.wait_for("serving RSI", 5000, line, log), log.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // sensor start-up
+  // the PLC: reads of 0x1017 and 0x2200 (F_ref), a write of F_ref (accepted or refused: both paths
+  // are the node's), then the answers drained
+  auto sdo = [&](std::array<std::uint8_t, 8> data) {
+    hal::CanFrame req;
+    req.id = 0x610;
+    req.dlc = 8;
+    req.data = data;
+    CHECK(plc.send(req) == hal::IoResult::Ok);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  };
+  sdo({0x40, 0x17, 0x10, 0x00, 0, 0, 0, 0});
+  sdo({0x40, 0x00, 0x22, 0x00, 0, 0, 0, 0});
+  sdo({0x23, 0x00, 0x22, 0x00, 0x00, 0x00, 0x10, 0x00});  // 16 N in Q15.16
+  int answers = 0;
+  hal::CanFrame f;
+  for (int i = 0; i < 200 && answers < 3; ++i) {
+    while (plc.receive(f) == hal::IoResult::Ok) ++answers;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  CHECK_TEXT(answers == 3, "the node did not answer the PLC's three SDO requests");
+
+  emu::RobotEmulatorConfig rc;
+  rc.timeout = 1000;
+  emu::RobotEmulator robot(rc);
+  emu::UdpRunOptions uo;
+  uo.sensor = hal::Endpoint{kLoopback, port};
+  uo.cycles = 150;
+  const emu::RobotSummary sum = emu::run_udp(robot, uo);
+  CHECK(sum.counters.replies_ok > 0);
+  CHECK(d.signal(SIGUSR1));
+  CHECK_TEXT(d.wait_for("cell: latched", 3000, line, log), log.c_str());
+  CHECK(d.signal(SIGTERM));
+  CHECK_TEXT(d.wait_for("alloc-watch: while serving:", 5000, line, log), log.c_str());
+  LONGS_EQUAL(0, d.wait());
+  CHECK_TEXT(log.find("hook not live") == std::string::npos, log.c_str());
+  std::size_t m = 99, n = 99, fr = 99;
+  CHECK_TEXT(std::sscanf(line.c_str(), "alloc-watch: while serving: malloc=%zu new=%zu free=%zu", &m, &n, &fr) == 3, line.c_str());
+  std::printf("\n  beltforced serving %llu robot cycles, 3 SDO requests, a status print and the safe stop: %s\n",
+              static_cast<unsigned long long>(sum.counters.cycles), line.c_str());
+  UNSIGNED_LONGS_EQUAL(0, m);
+  UNSIGNED_LONGS_EQUAL(0, n);
+  UNSIGNED_LONGS_EQUAL(0, fr);
+  std::remove(params.c_str());
 }
 
 // Two robot sessions against one daemon, each greeting with old RSI's empty <Rob> first; between
