@@ -67,7 +67,7 @@ void print_usage() {
       "residuals); prints each parameter's standard deviation and the K (--suggest, default 3) poses of\n"
       "an A/B/C grid (+- the --*-range options, default 180/75/180; step 30, refined to 7.5) that shrink the largest\n"
       "relative one most. --fit linear: the two-stage linear least squares alone. Poses whose\n"
-      "leave-one-out residual lies beyond --outlier-sigmas (default 4) robust sigmas are warned about.\n"
+      "leave-one-out residual lies beyond --outlier-sigmas (default 5) robust sigmas are warned about.\n"
       "--sensor-abc: fixed sensor-in-flange rotation; --belt-abc:\n"
       "taught belt frame (for the belt-normal residual). --simulate writes a demo CSV from the\n"
       "parameters of docs/gravity-compensation.md: poses uniform in A +-180, B +-75, C +-180 deg unless\n"

@@ -83,7 +83,7 @@ TEST(CalibCli, JointFitByDefaultWithStdDevsAndNextPoses) {
   CHECK(std::fabs(value - 1.5) < 4 * sd);
   CHECK(has(out, "next poses: the largest relative std dev is "));
   CHECK(has(out, "-> std dev "));
-  CHECK(has(out, "outlier test (leave-one-out residuals, 4 robust sigmas"));
+  CHECK(has(out, "outlier test (leave-one-out residuals, 5 robust sigmas"));
   CHECK(!has(out, "warning:"));
 
   CHECK_EQUAL(0, beltforce("--csv " + dir + "/poses.csv --fit linear --suggest 0", out));

@@ -139,11 +139,30 @@ double median(std::vector<double> v) {
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
 }
 
-// Robust scale of each block (forces, torques) of the leave-one-out residuals: 1.4826 x their
-// median absolute deviation (the sigma of a normal sample, blind to a few wild values), floored
-// at 1 uN / 0.01 uN*m (below any sensor's resolution: noise-free data flag nothing).
-void flag_outliers(const std::vector<Sample>& samples, const std::vector<Vector6d>& pred, const IdentifyOptions& opt,
-                   Identification& id) {
+// Each leave-one-out residual is first divided by its own spread relative to the noise,
+// sqrt(1 + (J_i H_-i^-1 J_i^T)_kk) (J_i the pose's whitened model Jacobian, H_-i the information
+// of the other poses): a pose far from the rest is predicted less well even when it is good.
+// Then the robust scale of each block (forces, torques): 1.4826 x the median absolute deviation
+// (the sigma of a normal sample, blind to a few wild values), floored at 1 uN / 0.01 uN*m (below
+// any sensor's resolution: noise-free data flag nothing).
+void flag_outliers(const std::vector<Sample>& samples, const std::vector<Eigen::Matrix3d>& rs, std::vector<Vector6d> pred,
+                   const NoiseLevels& noise, const IdentifyOptions& opt, Identification& id) {
+  Vector6d w;
+  w << Eigen::Vector3d::Constant(1.0 / noise.force_n), Eigen::Vector3d::Constant(1.0 / noise.torque_nm);
+  std::vector<Jacobian6> jac(samples.size());
+  Matrix12d h = Matrix12d::Zero();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    jac[i] = w.asDiagonal() * predict_jacobian(id.params, rs[i]);
+    h += jac[i].transpose() * jac[i];
+  }
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Matrix12d rest = h - jac[i].transpose() * jac[i];
+    const Eigen::Matrix<double, 6, 6> q = jac[i] * rest.ldlt().solve(jac[i].transpose());
+    for (int k = 0; k < 6; ++k) {
+      const double f = std::sqrt(1.0 + std::fmax(q(k, k), 0.0));
+      if (std::isfinite(f)) pred[i][k] /= f;
+    }
+  }
   double centre[2], sigma[2];
   for (int b = 0; b < 2; ++b) {
     std::vector<double> v;
@@ -302,7 +321,7 @@ Identification identify(const std::vector<Sample>& samples, const IdentifyOption
     id.loo_force_norm = stats_of(loo_norm);
     id.loo_belt_normal = stats_of(loo_belt);
     id.loo_done = true;
-    flag_outliers(samples, pred, opt, id);
+    flag_outliers(samples, rs, pred, opt.fit == FitMethod::Joint ? id.noise : linear_noise(samples, rs, f), opt, id);
   }
 
   // Where gravity went in the sensor frame: the mean direction and how far the poses strayed from

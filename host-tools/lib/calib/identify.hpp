@@ -44,7 +44,7 @@ struct IdentifyOptions {
   double torque_sigma_nm = 0;
   // A pose is an outlier when a component of its leave-one-out residual is farther than this many
   // robust sigmas (1.4826 x MAD of that block's leave-one-out residuals) from their median.
-  double outlier_sigmas = 4.0;
+  double outlier_sigmas = 5.0;  // 4 flagged a pose in 9 of 200 clean simulated sets, 5 in none
   int suggest_poses = 3;           // joint fit: next poses suggested for the worst std dev (0: none)
   CandidateGrid candidates;        // where they are looked for
 };
