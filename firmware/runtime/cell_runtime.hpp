@@ -303,7 +303,13 @@ class CellRuntime {
     if (node_.node_id() != node_before || cfg().ati.base_id != base_before) set_filters();
   }
 
-  sensing::ati::AtiDriverConfig driver_config() const { return cfg().ati; }
+  // The driver declares the sensor lost by the cell's own limit (limits.sensor_timeout_us) as well
+  // as by its request count, so IDLE and the active states share one timeout.
+  sensing::ati::AtiDriverConfig driver_config() const {
+    sensing::ati::AtiDriverConfig a = cfg().ati;
+    a.lost_timeout_ns = std::uint64_t{cfg().sensor_timeout_us} * 1000u;
+    return a;
+  }
   // The session rules count in the cell's cycle.
   rsi::LinkConfig link_config() const {
     rsi::LinkConfig l = cfg().rsi;
@@ -314,6 +320,7 @@ class CellRuntime {
     return a.base_id == b.base_id && a.baud_code == b.baud_code && a.calibration_slot == b.calibration_slot &&
            a.poll_period_ns == b.poll_period_ns && a.response_timeout_ns == b.response_timeout_ns &&
            a.startup_attempts == b.startup_attempts && a.lost_after == b.lost_after && a.stuck_samples == b.stuck_samples &&
+           a.lost_timeout_ns == b.lost_timeout_ns &&
            a.restart_interval_ns == b.restart_interval_ns && a.bias.samples == b.bias.samples &&
            a.units_before_3_7.force == b.units_before_3_7.force && a.units_before_3_7.torque == b.units_before_3_7.torque;
   }

@@ -124,6 +124,7 @@ void AtiDriverCore::enter_running(std::uint64_t now_ns) {
   outstanding_ = false;
   next_poll_ = now_ns;
   consecutive_failures_ = 0;
+  last_answer_ns_ = now_ns;
   // prev_warn_ and prev_watchdog_ survive a restart: a status bit the board keeps set is counted
   // once and restarts once, not in a loop.
   same_count_ = 0;
@@ -285,6 +286,7 @@ void AtiDriverCore::deliver(std::uint64_t now_ns) {
   push(s);
   outstanding_ = false;
   consecutive_failures_ = 0;
+  last_answer_ns_ = now_ns;
 
   const bool watchdog = (s.status & status::kWatchdogReset) != 0;
   if (watchdog && !prev_watchdog_ && cfg_.calibration_slot != 0) start(now_ns);  // board rebooted into slot 0
@@ -294,7 +296,8 @@ void AtiDriverCore::deliver(std::uint64_t now_ns) {
 void AtiDriverCore::end_transaction(std::uint64_t now_ns) {
   outstanding_ = false;
   ++stats_.dropped;
-  if (++consecutive_failures_ >= cfg_.lost_after) {
+  if (consecutive_failures_ < 0xFFFFu) ++consecutive_failures_;  // saturates: a long timeout counts on
+  if (consecutive_failures_ >= cfg_.lost_after && now_ns - last_answer_ns_ >= cfg_.lost_timeout_ns) {
     log_.raise(Fault::SensorTimeout);
     state_ = AtiState::Lost;
     restart_at_ = now_ns + cfg_.restart_interval_ns;

@@ -46,6 +46,9 @@ struct AtiDriverConfig {
   std::uint32_t response_timeout_ns = 2'000'000;  // per request
   std::uint8_t startup_attempts = 3;              // per start-up request before SensorStartupFailed
   std::uint16_t lost_after = 10;                  // consecutive SG requests without a complete answer
+  // ... and no complete answer for this long (the cell's limits.sensor_timeout_us, set by the
+  // runtime): the one sensor-timeout rule in every state, IDLE included. 0: lost_after alone.
+  std::uint64_t lost_timeout_ns = 0;
   std::uint32_t stuck_samples = 200;              // identical raw gages -> SensorStuck (0 disables)
   std::uint64_t restart_interval_ns = 500'000'000;  // start-up retry after failure or loss
   UnitCodes units_before_3_7{};                     // units of a board too old to report them
@@ -158,6 +161,7 @@ class AtiDriverCore {
   SgFrame1 f1_{};
   SgFrame2 f2_{};
   std::uint16_t consecutive_failures_ = 0;
+  std::uint64_t last_answer_ns_ = 0;  // last complete SG answer (or entering Running)
   std::uint16_t prev_warn_ = 0;
   bool prev_watchdog_ = false;
   RawGages prev_gages_{};

@@ -285,6 +285,34 @@ TEST(AtiDriver, RefusedSendIsRetried) {
   UNSIGNED_LONGS_EQUAL(0, b.log.count(Fault::SensorStartupFailed));
 }
 
+// The sensor counts as lost (101) after lost_after unanswered requests AND lost_timeout_ns without a
+// complete answer: the runtime sets the latter from limits.sensor_timeout_us, so a silence shorter
+// than the cell's configured timeout never latches 101, in IDLE either.
+TEST(AtiDriver, LostNeedsTheConfiguredTimeoutAsWellAsTheRequestCount) {
+  AtiDriverConfig c;
+  c.lost_after = 10;  // 10 x 2 ms response timeout: about 20 ms of silence alone
+  c.lost_timeout_ns = 100'000'000;
+  Bench b(c);
+  b.run_startup();
+  CHECK(b.drv.core().state() == AtiState::Running);
+  const std::uint64_t silent_from = b.t;
+  CanFrame r;
+  while (b.t - silent_from < 60'000'000) (void)b.step(r);  // 60 ms, no answer
+  UNSIGNED_LONGS_EQUAL(0, b.log.count(Fault::SensorTimeout));
+  CHECK(b.drv.core().state() == AtiState::Running);
+  while (b.t - silent_from < 110'000'000) (void)b.step(r);  // past 100 ms
+  UNSIGNED_LONGS_EQUAL(1, b.log.count(Fault::SensorTimeout));
+  CHECK(b.drv.core().state() == AtiState::Lost);
+
+  AtiDriverConfig count_only = c;  // without the time limit: the request count alone, ~20 ms
+  count_only.lost_timeout_ns = 0;
+  Bench q(count_only);
+  q.run_startup();
+  const std::uint64_t t0 = q.t;
+  while (q.t - t0 < 60'000'000) (void)q.step(r);
+  UNSIGNED_LONGS_EQUAL(1, q.log.count(Fault::SensorTimeout));
+}
+
 TEST(AtiDriver, ConfigValidation) {
   AtiDriverConfig c;
   CHECK(validate(c));
