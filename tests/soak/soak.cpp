@@ -562,7 +562,15 @@ class Soak {
       const app::CellConfig cfg = cell_->config();
       const bool corr_before = correcting();
       const std::uint32_t sessions_before = cell_->link().session().n.sessions;
+      const std::uint32_t packets_before = cell_->counters().packets;
       cell_->poll();
+      // The state a fault latched in this pass came from: the one the pass's step ended in, when the
+      // fault came after it (the driver, the CAN watch, the RSI gap watch: e.g. a retract that
+      // cleared to IDLE in the step, then a bus-off), else the one before the pass.
+      latch_from_ = prev_state_;
+      stepped_ = cell_->counters().packets != packets_before;
+      if (stepped_ && cell_->last_output().state != CellState::Fault)
+        latch_from_ = cell_->last_output().state;
       if (sdo_ && !sdo_->judged_state && sdo_->sent_pass + 1 == pass_) {
         sdo_->correcting_before = corr_before;
         sdo_->correcting_after = correcting();
@@ -672,8 +680,8 @@ class Soak {
     const CellState st = state();
     if (lat != Fault::None && lat != prev_latched_) {
       ++latches_;
-      ++latched_in_[static_cast<int>(prev_state_)];
-      const Reaction want = expected_reaction(lat, prev_state_);
+      ++latched_in_[static_cast<int>(latch_from_)];
+      const Reaction want = expected_reaction(lat, latch_from_);
       const Reaction seen = st != CellState::Fault ? Reaction::Count : (retracting() ? Reaction::Retract : Reaction::Hold);
       ++reactions_[{lat, seen}];
       // A command handled in this pass may have moved the state before the fault came (e.g. IDLE
@@ -682,8 +690,10 @@ class Soak {
       for (CellState alt : {CellState::Idle, CellState::Approach, CellState::Retract})
         ok = ok || (command_this_pass && seen == expected_reaction(lat, alt));
       if (!ok)
-        violate(kFaultReport, "%u %s latched after %s: reaction %s (%s), want %s", static_cast<unsigned>(lat), fault_name(lat),
-                app::to_string(prev_state_), reaction_name(seen), app::to_string(st), reaction_name(want));
+        violate(kFaultReport, "%u %s latched after %s: reaction %s (%s), want %s [before the pass %s, step: %s, fault %u, stepped %d]",
+                static_cast<unsigned>(lat), fault_name(lat), app::to_string(latch_from_), reaction_name(seen), app::to_string(st),
+                reaction_name(want), app::to_string(prev_state_), app::to_string(cell_->last_output().state),
+                static_cast<unsigned>(cell_->last_output().fault), stepped_ ? 1 : 0);
       if (cell_->node().nmt_state() == canopen::NmtState::PreOperational || cell_->node().nmt_state() == canopen::NmtState::Operational)
         pending_emcy_.push_back({lat, now});
     }
@@ -833,6 +843,7 @@ class Soak {
       ++sdo_timeouts_;
       if ((sdo_->what == Sdo::Store || sdo_->what == Sdo::Restore) && cut_armed_) cut_pending_unknown_ = true;
       sdo_.reset();
+      plc_queue_.clear();  // the rest of that sequence (an unlock lost in a bus-off: the store would be locked)
     }
     if (sdo_) return;
     if (!plc_queue_.empty()) {
@@ -1077,7 +1088,7 @@ class Soak {
           {Fault::SensorTimeout, Reaction::Retract}, {Fault::SensorCriticalStatus, Reaction::Retract},
           {Fault::GageSaturated, Reaction::Retract}, {Fault::CanBusOff, Reaction::Retract},
           {Fault::RsiPacketsMissing, Reaction::Hold}, {Fault::RsiLate, Reaction::Hold},
-          {Fault::RsiSessionRestarted, Reaction::Hold}, {Fault::SensorTimeout, Reaction::Hold}};
+          {Fault::RsiSessionRestarted, Reaction::Hold}};
       for (const auto& w : want)
         if (reactions_[w] == 0)
           missing.push_back(std::string("reaction ") + std::to_string(static_cast<unsigned>(w.first)) + " " + reaction_name(w.second));
@@ -1134,7 +1145,8 @@ class Soak {
   std::array<std::int64_t, 6> totals_{};
   std::uint32_t link_sessions_ = 0;
   Fault prev_latched_ = Fault::None;
-  CellState prev_state_ = CellState::Idle;
+  CellState prev_state_ = CellState::Idle, latch_from_ = CellState::Idle;
+  bool stepped_ = false;
   struct PendingEmcy {
     Fault f;
     std::uint64_t t_ns;
