@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 include(cmake/Flags.cmake)
+include(cmake/BuildId.cmake)
 include(cmake/Layers.cmake)
 
 option(BF_HOST "Build host parts (HAL linux/virtual, host tools, tests)" ON)

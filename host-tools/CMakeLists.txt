@@ -15,7 +15,7 @@ bf_host_flags(bf_host)
 file(GLOB BF_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/beltforce/*.cpp)
 list(FILTER BF_CLI_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_executable(beltforce ${BF_CLI_SOURCES})
-target_link_libraries(beltforce PRIVATE bf_host)
+target_link_libraries(beltforce PRIVATE bf_host bf_build_id)
 # Default data paths (scenarios) of the source tree; every command also takes explicit paths.
 target_compile_definitions(beltforce PRIVATE BF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 bf_host_flags(beltforce)

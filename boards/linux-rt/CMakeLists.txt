@@ -10,7 +10,7 @@ bf_host_flags(beltforced_core)
 target_compile_options(beltforced_core PRIVATE -Wconversion -Wshadow -Werror)
 
 add_executable(beltforced ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-target_link_libraries(beltforced PRIVATE beltforced_core)
+target_link_libraries(beltforced PRIVATE beltforced_core bf_build_id)
 bf_host_flags(beltforced)
 target_compile_options(beltforced PRIVATE -Wconversion -Wshadow -Werror)
 
@@ -27,7 +27,7 @@ if(TARGET vcan_tests)
   if(NOT BF_SANITIZE)
     add_executable(beltforced_alloc_watch ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${PROJECT_SOURCE_DIR}/tests/alloc/alloc_hook.cpp
                                           ${PROJECT_SOURCE_DIR}/tests/alloc/daemon_alloc_watch.cpp)
-    target_link_libraries(beltforced_alloc_watch PRIVATE beltforced_core)
+    target_link_libraries(beltforced_alloc_watch PRIVATE beltforced_core bf_build_id)
     target_compile_options(beltforced_alloc_watch PRIVATE -Wconversion -Wshadow -Werror)
     bf_host_flags(beltforced_alloc_watch)
     add_dependencies(vcan_tests beltforced_alloc_watch)

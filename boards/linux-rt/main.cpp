@@ -8,6 +8,7 @@
 #include "boards/linux-rt/daemon.hpp"
 #include "boards/linux-rt/options.hpp"
 #include "boards/linux-rt/rt_setup.hpp"
+#include "bf_build_id.hpp"
 
 // Defined only in beltforced_alloc_watch (tests/alloc/daemon_alloc_watch.cpp): the allocation
 // counter around the serving loop. Weak: null in beltforced itself.
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (opt.version) {
-    std::puts("beltforced 0.1.0");
+    std::printf("beltforced %s%s%s\n", BF_VERSION, BF_BUILD_COMMIT[0] != '\0' ? " " : "", BF_BUILD_COMMIT);
     return 0;
   }
   std::printf("beltforced: %s\n", describe(opt).c_str());

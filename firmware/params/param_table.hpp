@@ -20,6 +20,10 @@
 // cross-checked (param_rules.hpp) before it replaces the active set.
 #pragma once
 
+#ifndef BF_VERSION
+#error "BF_VERSION comes from the build (cmake/BuildId.cmake)"
+#endif
+
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -115,7 +119,7 @@ inline constexpr ParamDef kParamRows[] = {
   {0x1009, 0, 0, PType::Str, Access::Ro, Source::Device, false, 0, 0, "hardware_version", "", "manufacturer hardware version (the board)",
    nullptr, nullptr, "generic"},
   {0x100A, 0, 0, PType::Str, Access::Ro, Source::Device, false, 0, 0, "software_version", "", "manufacturer software version",
-   nullptr, nullptr, "0.1.0"},
+   nullptr, nullptr, BF_VERSION},
   {0x1010, 1, 0, PType::U32, Access::Rw, Source::Device, false, 0, 0xFFFFFFFF, "store.all", "",
    "write the signature 0x65766173 (\"save\") to store the active set; reads 1 (saves on command)", nullptr, nullptr, "0x00000001"},
   {0x1011, 1, 0, PType::U32, Access::Rw, Source::Device, false, 0, 0xFFFFFFFF, "restore.all", "",
@@ -395,7 +399,8 @@ inline constexpr std::span<const ParamDef> kParamTable{kParamRows};
 
 // Identity constants the device serves (0x1008-0x100A, 0x1018); the same strings go into the EDS.
 inline constexpr std::string_view kDeviceName = "beltforce";
-inline constexpr std::string_view kSoftwareVersion = "0.1.0";
+// BF_VERSION: the project version of the top-level CMakeLists.txt (cmake/BuildId.cmake), the one place.
+inline constexpr std::string_view kSoftwareVersion = BF_VERSION;
 inline constexpr std::uint32_t kProductCode = 0x42460001;
 inline constexpr std::uint32_t kRevision = 0x00000002;
 

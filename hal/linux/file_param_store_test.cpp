@@ -48,7 +48,7 @@ TEST(FileParamStore, InterruptedSaveLeavesOldRecord) {
   // A power cut before the rename leaves PATH.tmp with part of the new record: load ignores it
   FileParamStore s(dir + "/p.bin");
   const std::array<std::uint8_t, 2> r1{0xAA, 0xBB};
-  s.save(r1);
+  CHECK(s.save(r1) == IoResult::Ok);
   FILE* f = std::fopen((dir + "/p.bin.tmp").c_str(), "w");
   std::fputs("half", f);
   std::fclose(f);
@@ -60,7 +60,7 @@ TEST(FileParamStore, InterruptedSaveLeavesOldRecord) {
 TEST(FileParamStore, TooLargeRecordIsUnreadable) {
   FileParamStore s(dir + "/p.bin");
   std::array<std::uint8_t, 32> big{};
-  s.save(big);
+  (void)s.save(big);  // written whole; what the test asks is that a too-large record never loads
   LONGS_EQUAL(-1, s.load(out));
 }
 

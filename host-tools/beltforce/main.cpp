@@ -5,6 +5,7 @@
 #include <map>
 #include <string>
 
+#include "bf_build_id.hpp"
 #include "host-tools/beltforce/command.hpp"
 
 namespace bf::cli {
@@ -18,7 +19,7 @@ std::map<std::string, Entry>& registry() {
   return r;
 }
 void usage(FILE* out) {
-  std::fprintf(out, "usage: beltforce <command> [args...]\n\ncommands:\n");
+  std::fprintf(out, "usage: beltforce <command> [args...]   (beltforce --version: the version)\n\ncommands:\n");
   for (const auto& [name, e] : registry()) std::fprintf(out, "  %-10s %s\n", name.c_str(), e.summary);
   std::fprintf(out, "\n'beltforce <command> --help' describes a command.\n");
 }
@@ -31,6 +32,10 @@ Registration::Registration(const char* name, const char* summary, Handler handle
 
 int main(int argc, char** argv) {
   using namespace bf::cli;
+  if (argc == 2 && !std::strcmp(argv[1], "--version")) {
+    std::printf("beltforce %s%s%s\n", BF_VERSION, BF_BUILD_COMMIT[0] != '\0' ? " " : "", BF_BUILD_COMMIT);
+    return 0;
+  }
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;

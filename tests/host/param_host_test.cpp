@@ -352,3 +352,18 @@ TEST(ParamCli, ATextFileLoadsIntoTheRecordTheDaemonBootsFrom) {
   CHECK(st != 0);
   CHECK_TEXT(out.find("cannot read") != std::string::npos, out.c_str());
 }
+
+// One version: the project version of the top-level CMakeLists.txt is what 0x100A serves and what
+// both programs print (with the git commit when built from a checkout).
+TEST(ParamCli, TheVersionComesFromTheBuild) {
+  int st = -1;
+  std::string out = run_cmd(std::string(BF_BIN_DIR) + "/beltforce param --sim get software_version", &st);
+  LONGS_EQUAL_TEXT(0, st, out.c_str());
+  STRCMP_CONTAINS(("software_version = " + std::string(BF_VERSION)).c_str(), out.c_str());
+  out = run_cmd(std::string(BF_BIN_DIR) + "/beltforce --version", &st);
+  LONGS_EQUAL(0, st);
+  STRCMP_CONTAINS(("beltforce " + std::string(BF_VERSION)).c_str(), out.c_str());
+  out = run_cmd(std::string(BF_BIN_DIR) + "/beltforced --version", &st);
+  LONGS_EQUAL(0, st);
+  STRCMP_CONTAINS(("beltforced " + std::string(BF_VERSION)).c_str(), out.c_str());
+}
