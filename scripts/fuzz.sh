@@ -33,7 +33,8 @@ for t in "${TARGETS[@]}"; do
   corpus=build/fuzz/corpus/$t crashes=build/fuzz/crashes/$t
   mkdir -p "$corpus" "$crashes"
   dict=(); [ -f tests/fuzz/$t.dict ] && dict=(-dict=tests/fuzz/$t.dict)
-  seeds=(build/fuzz/seeds/$t); [ -d tests/fuzz/corpus/$t ] && seeds+=(tests/fuzz/corpus/$t)
+  seeds=(); [ -d build/fuzz/seeds/$t ] && seeds+=(build/fuzz/seeds/$t)  # fuzz_seeds writes the firmware targets' only
+  [ -d tests/fuzz/corpus/$t ] && seeds+=(tests/fuzz/corpus/$t)
   log=build/fuzz/$t.log
   if [ "$SECS" = --replay ]; then
     args=(-runs=0)
