@@ -165,8 +165,12 @@ class CellRuntime {
     take_samples();
     node_.tick(now);
     apply_if_changed();
+    // A fault latched since the step (the driver, the CAN watch) takes its reaction before the RSI
+    // gap watch can dispatch one of its own: the first latching fault decides (a bus-off in the
+    // pass that also reported the gap ended in a hold instead of 503's retract: found by the soak).
+    (void)app::react_to_latch(loop_);
     watch_rsi_gap(now);
-    app::react_to_latch(loop_);
+    (void)app::react_to_latch(loop_);
     // The watchdog proves the loop runs; a latched fault does not stop the kicks (the cell's own
     // reaction handles it), a stuck loop does.
     wd_.kick();
