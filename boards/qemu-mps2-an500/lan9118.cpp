@@ -17,17 +17,19 @@ bool csr_wait() {
     if ((r(MAC_CSR_CMD) & CSR_BUSY) == 0) return true;
   return false;
 }
-std::uint32_t mac_read(std::uint32_t reg) {
-  (void)csr_wait();
+// MAC CSR access through the bounded busy wait: false when the controller never finished (init fails).
+bool mac_read(std::uint32_t reg, std::uint32_t& v) {
+  if (!csr_wait()) return false;
   r(MAC_CSR_CMD) = CSR_BUSY | CSR_READ | reg;
-  (void)csr_wait();
-  return r(MAC_CSR_DATA);
+  if (!csr_wait()) return false;
+  v = r(MAC_CSR_DATA);
+  return true;
 }
-void mac_write(std::uint32_t reg, std::uint32_t v) {
-  (void)csr_wait();
+bool mac_write(std::uint32_t reg, std::uint32_t v) {
+  if (!csr_wait()) return false;
   r(MAC_CSR_DATA) = v;
   r(MAC_CSR_CMD) = CSR_BUSY | reg;
-  (void)csr_wait();
+  return csr_wait();
 }
 
 }  // namespace
@@ -43,15 +45,17 @@ bool Lan9118::init(std::array<std::uint8_t, 6>& mac) {
   bool zero = true;
   for (auto b : mac) zero = zero && b == 0;
   if (zero) {
-    const std::uint32_t lo = mac_read(ADDRL), hi = mac_read(ADDRH);
+    std::uint32_t lo = 0, hi = 0;
+    if (!mac_read(ADDRL, lo) || !mac_read(ADDRH, hi)) return false;
     mac = {static_cast<std::uint8_t>(lo), static_cast<std::uint8_t>(lo >> 8), static_cast<std::uint8_t>(lo >> 16),
            static_cast<std::uint8_t>(lo >> 24), static_cast<std::uint8_t>(hi), static_cast<std::uint8_t>(hi >> 8)};
   } else {
-    mac_write(ADDRL, std::uint32_t{mac[0]} | std::uint32_t{mac[1]} << 8 | std::uint32_t{mac[2]} << 16 |
-                         std::uint32_t{mac[3]} << 24);
-    mac_write(ADDRH, std::uint32_t{mac[4]} | std::uint32_t{mac[5]} << 8);
+    if (!mac_write(ADDRL, std::uint32_t{mac[0]} | std::uint32_t{mac[1]} << 8 | std::uint32_t{mac[2]} << 16 |
+                              std::uint32_t{mac[3]} << 24) ||
+        !mac_write(ADDRH, std::uint32_t{mac[4]} | std::uint32_t{mac[5]} << 8))
+      return false;
   }
-  mac_write(MAC_CR, MAC_CR_RXEN | MAC_CR_TXEN | MAC_CR_FDPX);
+  if (!mac_write(MAC_CR, MAC_CR_RXEN | MAC_CR_TXEN | MAC_CR_FDPX)) return false;
   r(TX_CFG) = 1u << 1;  // TX_ON
   return true;
 }
