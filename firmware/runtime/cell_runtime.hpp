@@ -284,6 +284,8 @@ class CellRuntime {
         have_sample_ = false;
         set_filters();
         driver_->start(clock_.now_ns());
+      } else {
+        driver_->set_lost_timeout_ns(driver_config().lost_timeout_ns);  // the cell's limit: no restart
       }
       const rsi::LinkConfig lc = link_config();
       if (!(lc.robot == link_before.robot) || lc.send_ak != link_before.send_ak || !same_type(lc, link_before))
@@ -308,7 +310,8 @@ class CellRuntime {
   }
 
   // The driver declares the sensor lost by the cell's own limit (limits.sensor_timeout_us) as well
-  // as by its request count, so IDLE and the active states share one timeout.
+  // as by its request count, so IDLE and the active states share one timeout. That limit is taken
+  // by the running driver (same() leaves it out): writing it never restarts the sensor.
   sensing::ati::AtiDriverConfig driver_config() const {
     sensing::ati::AtiDriverConfig a = cfg().ati;
     a.lost_timeout_ns = std::uint64_t{cfg().sensor_timeout_us} * 1000u;
@@ -324,7 +327,6 @@ class CellRuntime {
     return a.base_id == b.base_id && a.baud_code == b.baud_code && a.calibration_slot == b.calibration_slot &&
            a.poll_period_ns == b.poll_period_ns && a.response_timeout_ns == b.response_timeout_ns &&
            a.startup_attempts == b.startup_attempts && a.lost_after == b.lost_after && a.stuck_samples == b.stuck_samples &&
-           a.lost_timeout_ns == b.lost_timeout_ns &&
            a.restart_interval_ns == b.restart_interval_ns && a.bias.samples == b.bias.samples &&
            a.units_before_3_7.force == b.units_before_3_7.force && a.units_before_3_7.torque == b.units_before_3_7.torque;
   }

@@ -119,6 +119,8 @@ class AtiDriverCore {
   const Calibration& calibration() const { return cal_; }
   const AtiDriverStats& stats() const { return stats_; }
   const AtiDriverConfig& config() const { return cfg_; }
+  // The one setting taken while running (the cell's sensor timeout): no restart needed.
+  void set_lost_timeout_ns(std::uint64_t ns) { cfg_.lost_timeout_ns = ns; }
 
   static constexpr std::size_t kFifo = 8;
 

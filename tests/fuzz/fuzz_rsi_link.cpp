@@ -13,7 +13,7 @@
 //     value fits 64 bits, as it appears in the datagram;
 //   * a datagram that is not answered is counted under exactly one counter (malformed, oversize,
 //     missing IPOC, out of range, greeting, wrong peer, receive error); reply() then refuses.
-//     (An empty datagram reads as "nothing waiting", hal/datagram.hpp: Idle, nothing counted.)
+//     (An empty datagram is hal::kEmptyDatagram, hal/datagram.hpp: malformed, and counted as empty too.)
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -39,11 +39,12 @@ struct Port {
   std::size_t out_len = 0;
   int sent = 0;
   std::int32_t receive(std::span<std::uint8_t> buf, hal::Endpoint& f) {
-    if (!has_in) return 0;
+    if (!has_in) return hal::kNoDatagram;
     has_in = false;
-    if (in.size() > buf.size()) return -1;  // does not fit: dropped whole (hal/datagram.hpp)
-    for (std::size_t i = 0; i < in.size(); ++i) buf[i] = in[i];
+    if (in.size() > buf.size()) return hal::kDatagramError;  // does not fit: dropped whole (hal/datagram.hpp)
     f = from;
+    if (in.empty()) return hal::kEmptyDatagram;
+    for (std::size_t i = 0; i < in.size(); ++i) buf[i] = in[i];
     return static_cast<std::int32_t>(in.size());
   }
   hal::IoResult send_to(std::span<const std::uint8_t> buf, const hal::Endpoint&) {
@@ -92,13 +93,10 @@ void one(Port& port, RsiLink<Port>& link, std::span<const std::uint8_t> dg, std:
   const bool fits = dg.size() <= 1536;
   const bool good = fits && from.ipv4 == kRobot.ipv4 && parse_rob(dg, oracle) == ParseError::Ok;
 
-  const std::uint32_t before = unanswered(link.counters());
+  const std::uint32_t before = unanswered(link.counters()), empty_before = link.counters().empty;
   const PollResult r = link.poll(now);
   const hal::IoResult sent = link.reply(SenReply{});
-  if (dg.empty()) {  // receive() returns 0: to the HAL contract that is "nothing waiting"
-    if (r.event != LinkEvent::Idle || port.sent != 0 || unanswered(link.counters()) != before) __builtin_trap();
-    return;
-  }
+  if (dg.empty() && link.counters().empty != empty_before + 1) __builtin_trap();  // an empty one is counted as such
   if (good != (r.event == LinkEvent::Packet)) __builtin_trap();
   if (!good) {
     if (sent == hal::IoResult::Ok || port.sent != 0) __builtin_trap();        // no reply to a bad packet

@@ -249,3 +249,23 @@ TEST(RuntimeLiveConfig, RestoreAndResetNodeAppliesTheDefaults) {
   CHECK(r.cell->config().f_ref_n == q16::from_int(15));
   CHECK(r.cell->config().rsi.robot.ipv4 == 0);  // the default accepts no robot until configured
 }
+
+// limits.sensor_timeout_us is also the ATI driver's loss limit: a write in IDLE is taken by the
+// running driver without restarting the sensor (a restart would cost its ~0.3 s start-up, and
+// under load a 106), and a silence shorter than the new limit latches nothing.
+TEST(RuntimeLiveConfig, SensorTimeoutWrittenInIdleReachesTheDriverWithoutARestart) {
+  Rig r;
+  r.run_ms(600);
+  CHECK(r.cell->driver().state() == sensing::ati::AtiState::Running);
+  const std::uint32_t startups = r.cell->driver().stats().startups;
+  UNSIGNED_LONGS_EQUAL(0, r.sdo_write(0x2216, 0, 200000, 4));  // 200 ms
+  r.run_ms(100);
+  UNSIGNED_LONGS_EQUAL(startups, r.cell->driver().stats().startups);
+  CHECK(r.cell->driver().state() == sensing::ati::AtiState::Running);
+  UNSIGNED_LONGS_EQUAL(200000000ULL, r.cell->driver().config().lost_timeout_ns);
+  r.sensor->faults().no_answer = emulators::AtiFaultInjection::kForever;
+  r.run_ms(100);  // silent for 100 ms: under the new limit (the old 20 ms would have latched 101)
+  CHECK(r.cell->loop_state().faults.latched() == Fault::None);
+  r.run_ms(200);
+  CHECK(r.cell->loop_state().faults.latched() == Fault::SensorTimeout);
+}
