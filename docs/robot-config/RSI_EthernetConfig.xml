@@ -12,7 +12,7 @@
      Keep every packet below 1024 bytes: both sides use 1024-byte buffers. -->
 <ROOT>
   <CONFIG>
-    <IP_NUMBER>192.168.1.10</IP_NUMBER>   <!-- beltforce coprocessor -->
+    <IP_NUMBER>192.168.1.2</IP_NUMBER>   <!-- beltforce coprocessor: the board default and docs/linux-rt.md, docs/wiring.md -->
     <PORT>49152</PORT>
     <SENTYPE>ImFree</SENTYPE>
     <ONLYSEND>FALSE</ONLYSEND>
