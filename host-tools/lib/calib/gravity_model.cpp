@@ -3,9 +3,6 @@
 #include <cmath>
 
 namespace bf::calib {
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-}  // namespace
 
 Eigen::Matrix3d rot_kuka(double a_deg, double b_deg, double c_deg) {
   return (Eigen::AngleAxisd(a_deg * kDeg, Eigen::Vector3d::UnitZ()) *

@@ -3,6 +3,8 @@
 // Same frames and units as the firmware; docs/gravity-compensation.md derives them.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
 #include "firmware/sensing/gravity_compensation.hpp"
@@ -27,6 +29,15 @@ struct GravityParams {
 // Rz(a) Ry(b) Rx(c), degrees.
 Eigen::Matrix3d rot_kuka(double a_deg, double b_deg, double c_deg);
 inline Eigen::Matrix3d rot_kuka(const Eigen::Vector3d& abc) { return rot_kuka(abc[0], abc[1], abc[2]); }
+
+inline constexpr double kDeg = M_PI / 180.0;
+
+// The cross-product matrix: skew(v) * w == v.cross(w) (the torque model's regressor).
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
 
 // g_B = Rx(phi) Ry(varphi) (0, 0, -g).
 Eigen::Vector3d gravity_in_base(double weight_n, double tilt_x_deg, double tilt_y_deg);

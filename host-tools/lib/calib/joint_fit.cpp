@@ -7,14 +7,6 @@
 namespace bf::calib {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
-
 // Whitened residuals (measured - predicted) / sigma of all poses, and optionally the whitened
 // Jacobian of the prediction. Returns the sum of squares.
 double evaluate(const std::vector<Sample>& samples, const std::vector<Eigen::Matrix3d>& rs, const GravityParams& p,
