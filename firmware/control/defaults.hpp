@@ -81,31 +81,37 @@ constexpr FuzzyAxis make_axis(const std::array<q16, kTerms>& p) {
 
 constexpr FuzzyPidConfig default_fuzzy_pid_config() {
   FuzzyPidConfig c{};
-  // The paper's base gains, domains and tables; issue part 3 trims what the delay-aware margin
-  // (loop_margin.hpp: one cycle of RSI delay, 4 ms robot and sensing lags, 15 N/mm, 20 % margin)
-  // refuses: FC1's dKp to +-0.3 (Kp up to 0.4, not 0.5) and the Kp ceiling FC2 may reach to 0.4
-  // (was 0.98: K L 1.47 per cycle, inside eq. 21 but 1/0.57 of the delayed loop's critical gains).
-  c.base = {0.1_q16, 0.24_q16, 0.05_q16};
+  // The paper's tables (Tables 1 and 2, docs/fuzzy-rule-bases.md) and structure. The base gains,
+  // FC1's domains and output ranges, FC2's switch and the integral limit were tuned for the product
+  // (issue 13, docs/controller.md "Tuning"): a coordinate search on the training seeds 1..10 of
+  // the bench's 13 distinct families (realistic.scn, the cell configured for 15 N/mm), scored on
+  // the ratio to the PID the bench tunes once; the bench's test seeds (101..120) judge it.
+  // What it found: a PID core near the tuned PID's (Ki high: the robot's correction is the
+  // integral of u, so I acts on the surface's slope), FC1 narrowed to the quality band (e +-2.3 N,
+  // ec +-5.6 N/cycle) where it shapes the gains, and FC2 on beyond the +-1.5 N band, where its
+  // lambda_p lifts the speed gain loop's correction limit (fc2_scales_limit).
+  c.base = {0.125_q16, 7.68_q16, 0.32_q16};
   c.mode = TuningMode::Dual;
   c.tc_us = 4000;
-  c.fc1_e = make_axis({-6_q16, -4_q16, -2_q16, 0_q16, 2_q16, 4_q16, 6_q16});
-  c.fc1_ec = make_axis({-9_q16, -6_q16, -3_q16, 0_q16, 3_q16, 6_q16, 9_q16});
-  c.dkp = {{-0.3_q16, -0.2_q16, -0.1_q16, 0_q16, 0.1_q16, 0.2_q16, 0.3_q16}, tables::kDkp};
-  c.dki = {{-0.24_q16, -0.16_q16, -0.08_q16, 0_q16, 0.08_q16, 0.16_q16, 0.24_q16}, tables::kDki};
-  c.dkd = {{-0.3_q16, -0.2_q16, -0.1_q16, 0_q16, 0.1_q16, 0.2_q16, 0.3_q16}, tables::kDkd};
+  c.fc1_e = make_axis({-2.34375_q16, -1.5625_q16, -0.78125_q16, 0_q16, 0.78125_q16, 1.5625_q16, 2.34375_q16});
+  c.fc1_ec = make_axis({-5.625_q16, -3.75_q16, -1.875_q16, 0_q16, 1.875_q16, 3.75_q16, 5.625_q16});
+  c.dkp = {{-0.1_q16, -0.066667_q16, -0.033333_q16, 0_q16, 0.033333_q16, 0.066667_q16, 0.1_q16}, tables::kDkp};
+  c.dki = {{-0.25_q16, -0.166667_q16, -0.083333_q16, 0_q16, 0.083333_q16, 0.166667_q16, 0.25_q16}, tables::kDki};
+  c.dkd = {{-0.0625_q16, -0.041667_q16, -0.020833_q16, 0_q16, 0.020833_q16, 0.041667_q16, 0.0625_q16}, tables::kDkd};
   c.fc2_e = make_axis({-18_q16, -12_q16, -6_q16, 0_q16, 6_q16, 12_q16, 18_q16});
   c.fc2_ec = make_axis({-21_q16, -15_q16, -9_q16, 0_q16, 9_q16, 15_q16, 21_q16});
-  // FC2 (docs/controller.md "FC2"): the paper's lambdas. Where FC2 is on, Kp is at its ceiling
-  // already and the correction limit binds, so lambda_p acts through the limit (fc2_scales_limit).
+  // FC2 (docs/controller.md "FC2"): the paper's lambdas. Where FC2 is on, lambda_p also scales the
+  // cycle's correction limit (fc2_scales_limit): its boost reaches the robot.
   c.lambda_p = {{2.2_q16, 2.0_q16, 1.8_q16, 1.6_q16, 1.4_q16, 1.2_q16, 1.0_q16}, tables::kLambdaP};
   c.lambda_d = {{2.0_q16, 1.8_q16, 1.6_q16, 1.5_q16, 1.4_q16, 1.2_q16, 1.0_q16}, tables::kLambdaD};
-  c.delta_on = 6_q16;
-  c.delta_off = 5_q16;
-  // FC1 alone spans -0.2..0.4, 0..0.48, -0.25..0.35; FC2 may raise Kp, Kd up to these ceilings,
-  // which the delay-aware margin checks (Kp 0.4 with Kd 0.15..0.4: 1.36 times from critical).
-  c.gain_min = {-0.3_q16, 0_q16, -0.15_q16};
-  c.gain_max = {0.1_q16 + 0.3_q16, 0.48_q16, 0.4_q16};  // Kp: Kp0 + dKp(PB) to the LSB
-  c.i_limit = 0.05_q16;
+  // delta: the issue's +-1.5 N quality band; off below 0.5 N (hysteresis).
+  c.delta_on = 1.5_q16;
+  c.delta_off = 0.5_q16;
+  // The gains FC1 reaches are the ceilings (FC2's lambdas scale dKp and dKd within them); the
+  // delay-aware margin (loop_margin.hpp) checks these at the configured stiffness.
+  c.gain_min = {0_q16, 0_q16, 0_q16};
+  c.gain_max = {0.225_q16, 7.93_q16, 0.3825_q16};
+  c.i_limit = 0.064_q16;
   c.output_unit_mm = 0.1_q16;  // the PID sum is read in 0.1 mm (docs/controller.md, "Units")
   return c;
 }

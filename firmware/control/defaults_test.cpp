@@ -50,13 +50,16 @@ TEST(DefaultRules, TablesAreEvenSymmetric) {
     }
 }
 
-// Large |e| (at or beyond FC1's domain edge): Ki0 + dKi = 0 exactly (no integral saturation), for every ec.
-TEST(DefaultRules, LargeErrorCancelsTheIntegralGain) {
+// Large |e| (at or beyond FC1's domain edge): Table 1's NB row and column, Ki = Ki0 + dKi(NB) for
+// every ec. (The paper's base cancelled Ki there, Ki0 = -dKi(NB); the tuned base keeps most of its
+// Ki: the correction is the integral of u, and I follows the surface's slope: docs/controller.md.)
+TEST(DefaultRules, LargeErrorLowersTheIntegralGainByItsFullRange) {
   const q16 edge = kCfg.fc1_e.points[PB];
+  const q16 lowest = kCfg.base.ki + kCfg.dki.singletons[NB];
   for (q16 e : {edge, edge + q16::from_raw(1), edge * 2, 1000_q16})
     for (int k = -kEcSteps; k <= kEcSteps; ++k) {
-      LONGS_EQUAL(0, (kCfg.base.ki + fc1(kCfg.dki, e, ec_at(k))).raw());
-      LONGS_EQUAL(0, (kCfg.base.ki + fc1(kCfg.dki, -e, ec_at(k))).raw());
+      LONGS_EQUAL(lowest.raw(), (kCfg.base.ki + fc1(kCfg.dki, e, ec_at(k))).raw());
+      LONGS_EQUAL(lowest.raw(), (kCfg.base.ki + fc1(kCfg.dki, -e, ec_at(k))).raw());
     }
 }
 

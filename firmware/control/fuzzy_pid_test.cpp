@@ -253,8 +253,9 @@ TEST(FuzzyPid, GainsComposeAsEq15AndStayInTheirRanges) {
   int on = 0, off = 0;
   for (int k = 0; k < 5000; ++k) {
     x = x * 1664525u + 1013904223u;
-    // Errors up to +-32 N: inside and beyond both FC1's and FC2's domains.
-    const q16 e = q16::from_raw(static_cast<std::int32_t>(x >> 10) - (1 << 21));
+    // Errors up to +-32 N (inside and beyond both FC1's and FC2's domains), every other one within
+    // +-2 N (where FC2's switch, on at 1.5 N, also turns off).
+    const q16 e = q16::from_raw((static_cast<std::int32_t>(x >> 10) - (1 << 21)) >> ((k & 1) != 0 ? 4 : 0));
     const auto o = step_e(c, s, e);
     const Membership m1e = fuzzify(c.fc1_e, o.e), m1c = fuzzify(c.fc1_ec, o.ec);
     LONGS_EQUAL(infer(c.dkp, m1e, m1c).raw(), o.dkp.raw());
@@ -280,7 +281,7 @@ TEST(FuzzyPid, GainsComposeAsEq15AndStayInTheirRanges) {
 
 TEST(FuzzyPid, GainRangesClampTheScheduledGains) {
   FuzzyPidConfig c = default_fuzzy_pid_config();
-  c.base = {5_q16, 5_q16, 5_q16};
+  c.base = {50_q16, 50_q16, 50_q16};
   FuzzyPidState s{};
   auto o = step_e(c, s, 1_q16);
   CHECK(o.gains.kp == c.gain_max.kp && o.gains.ki == c.gain_max.ki && o.gains.kd == c.gain_max.kd);

@@ -71,6 +71,13 @@ TEST(LoopMargin, TheOldFc2CeilingIsRefusedThoughEq21PassesIt) {
   // Kp ceiling 0.98 (K L = 1.47 per cycle at 15 N/mm): inside eq. 21 (K L < 2) with 26 % to spare,
   // yet the delayed loop is stable only up to 0.57 times those gains.
   FuzzyPidConfig old = default_fuzzy_pid_config();
+  old.base = {0.1_q16, 0.24_q16, 0.05_q16};
+  old.fc1_e = make_axis({-6_q16, -4_q16, -2_q16, 0_q16, 2_q16, 4_q16, 6_q16});
+  old.fc1_ec = make_axis({-9_q16, -6_q16, -3_q16, 0_q16, 3_q16, 6_q16, 9_q16});
+  old.dki.singletons = {-0.24_q16, -0.16_q16, -0.08_q16, 0_q16, 0.08_q16, 0.16_q16, 0.24_q16};
+  old.dkd.singletons = {-0.3_q16, -0.2_q16, -0.1_q16, 0_q16, 0.1_q16, 0.2_q16, 0.3_q16};
+  old.gain_min = {-0.3_q16, 0_q16, -0.15_q16};
+  old.i_limit = 0.05_q16;
   old.dkp.singletons = {-0.4_q16, -0.27_q16, -0.13_q16, 0_q16, 0.13_q16, 0.27_q16, 0.4_q16};
   old.lambda_p.singletons = {2.2_q16, 2.0_q16, 1.8_q16, 1.6_q16, 1.4_q16, 1.2_q16, 1.0_q16};
   old.gain_max = {0.98_q16, 0.48_q16, 0.65_q16};

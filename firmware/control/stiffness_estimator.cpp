@@ -23,7 +23,7 @@ q16 observe(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 f
     ++s.count;
     return s.gain_scale;
   }
-  if (!learn) return s.gain_scale;
+  if (!learn && !c.rise_in_force) return s.gain_scale;
   const q16 f_then = s.f[at(s.head, c.window_cycles)];
   if (f_then < c.min_force_n || f_n < c.min_force_n) return s.gain_scale;
   const q16 df = f_n - f_then;
@@ -36,11 +36,15 @@ q16 observe(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 f
   const std::int32_t dz_raw = fx::abs(dz).raw();
   const std::int32_t l_q8 = (df_raw << 8) / dz_raw;  // <= 2^31 / 2^8 with dz >= 1/256 mm: the shift below fits
   const q16 raw = fx::clamp(q16::from_raw(fx::detail::sat32(std::int64_t{l_q8} << 8)), c.min_n_per_mm, c.max_n_per_mm);
+  // Steady FORCE: closed-loop data reads the wheel soft (header), so only a stiffer reading counts
+  // there; it is what cools the gains once the full patch bears after a first contact at the edge.
+  if (!learn && raw < s.estimate) return s.gain_scale;
   s.estimate = fx::clamp(s.estimate + c.alpha * (raw - s.estimate), c.min_n_per_mm, c.max_n_per_mm);
   if (s.samples < 0xFFFF) ++s.samples;
   // nominal / L_est in Q16: nominal (<= 127 N/mm: Q16 << 8 fits) over L_est in Q8.
   const std::int32_t nom = fx::min_of(nominal, q16::from_int(127)).raw() << 8;
-  const std::int32_t est = s.estimate.raw() >> 8 > 0 ? s.estimate.raw() >> 8 : 1;
+  const q16 l_sched = c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);  // lower only, by default
+  const std::int32_t est = l_sched.raw() >> 8 > 0 ? l_sched.raw() >> 8 : 1;
   s.gain_scale = q16::from_raw(nom / est);
   return s.gain_scale;
 }

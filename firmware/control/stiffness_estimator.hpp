@@ -14,7 +14,8 @@
 // soft wheel).
 //
 // The schedule multiplies Kp, Ki, Kd by  gain_scale = nominal / L_est, so K * L_est stays what the
-// gains were designed (and stability-checked: loop_margin.hpp) for at the nominal stiffness.
+// gains were designed (and stability-checked: loop_margin.hpp) for at the nominal stiffness; by
+// default only where L_est > nominal (raise_gains below).
 //
 // Q formats: q16 everywhere; the divisions are 32-bit (one SDIV on the Cortex-M7): dF in Q16
 // shifted by 8 over dz in Q16 gives L in Q8, nominal (Q16 << 8) over L_est in Q8 gives the scale in Q16.
@@ -38,10 +39,21 @@ struct StiffnessEstimatorConfig {
   std::uint8_t window_cycles = 16;           // W: 64 ms (a 20 N/s reference ramp: 1.3 N)
   std::uint8_t lag_cycles = 3;               // D: delay + lags in cycles
   q16 min_dz_mm = q16::from_raw(655);        // 0.01 mm of commanded motion over the window (0.6 N at 60 N/mm)
-  q16 min_df_n = q16::from_raw(32768);       // 0.5 N over the window: well below the ramp's (a
-                                             // threshold near it keeps only the noisy-high samples)
+  q16 min_df_n = q16::from_int(1);           // 1 N over the window (the ramp gives 1.3 N): above the
+                                             // fluctuation's reach (issue 13's tuning, docs/controller.md)
   q16 min_force_n = q16::from_int(1);        // both ends of the window in contact (no free-space motion in dz)
-  q16 alpha = q16::from_raw(6554);           // low-pass weight of a new sample (0.1: ~10 samples, 40 ms)
+  q16 alpha = q16::from_raw(3146);           // low-pass weight of a new sample (0.048: ~20 samples)
+  // Off (the default): the schedule only cools the gains on a contact stiffer than the nominal
+  // (gain_scale <= 1); a softer reading leaves them as designed. First contact is made at the
+  // blade's edge, where part of the patch is on the blade: there the wheel reads softer than along
+  // the pass (the bench's realistic pass: 10.5 against 15 N/mm), and gains raised for it are too
+  // hot once the whole patch bears. On: the gains also rise on a softer contact (a cell whose
+  // first contact is on the full patch; docs/controller.md).
+  bool raise_gains = false;
+  // In steady FORCE (learn == false) a sample that reads stiffer than the estimate still counts
+  // (off: nothing is learnt there). The edge's partial patch reads soft at first contact; along
+  // the pass the full patch is stiffer, and a stiff wheel's gains must cool to it.
+  bool rise_in_force = false;
 };
 
 struct StiffnessEstimatorState {
@@ -59,7 +71,8 @@ void reset(StiffnessEstimatorState& s, q16 nominal);
 
 // One cycle, with the force measured now (N). Returns the gain scale to use this cycle (1 when
 // disabled). Then commanded() with the correction sent this cycle (mm, + = pressing).
-// `learn`: whether this cycle's sample may be used. The cell learns while its reference ramps
+// `learn`: whether this cycle's sample may be used in full (otherwise only a stiffer reading, when
+// rise_in_force). The cell learns while its reference ramps
 // (first contact, F_ref changes): there the motion is the reference's, not the disturbance
 // rejection's. In steady grinding the corrections cancel surface and process changes, and dF/dz
 // of such closed-loop data reads the wheel as softer than it is (the feed of a 60 N/mm pass drove

@@ -49,13 +49,18 @@ TEST(StiffnessEstimator, DisabledIsScaleOne) {
 }
 
 TEST(StiffnessEstimator, FindsTheStiffnessOfAnApproachFrom5To60) {
-  for (const double l : {5.0, 15.0, 30.0, 60.0}) {
-    Spring sp;
-    sp.l = l;
-    q16 scale{};
-    for (int i = 0; i < 160; ++i) scale = sp.cycle(0.02);  // pressing at 5 mm/s
-    DOUBLES_EQUAL(l, sp.s.estimate.to_double(), 0.02 * l);
-    DOUBLES_EQUAL(15.0 / l, scale.to_double(), 0.03 * 15.0 / l);
+  for (const bool raise : {false, true}) {
+    for (const double l : {5.0, 15.0, 30.0, 60.0}) {
+      Spring sp;
+      sp.c.raise_gains = raise;
+      sp.l = l;
+      q16 scale{};
+      for (int i = 0; i < 160; ++i) scale = sp.cycle(0.02);  // pressing at 5 mm/s
+      DOUBLES_EQUAL(l, sp.s.estimate.to_double(), 0.02 * l);
+      // By default a softer wheel keeps the gains as designed; a stiffer one always cools them.
+      const double expected = raise || l > 15 ? 15.0 / l : 1.0;
+      DOUBLES_EQUAL(expected, scale.to_double(), 0.03 * expected);
+    }
   }
 }
 
@@ -81,7 +86,7 @@ TEST(StiffnessEstimator, ClosedLoopCancellationIsNotReadAsASoftWheel) {
 TEST(StiffnessEstimator, SamplesAreClampedAndFiltered) {
   Spring sp;
   sp.l = 500;  // beyond max: clamped
-  for (int i = 0; i < 200; ++i) sp.cycle(0.02);
+  for (int i = 0; i < 400; ++i) sp.cycle(0.02);
   DOUBLES_EQUAL(sp.c.max_n_per_mm.to_double(), sp.s.estimate.to_double(), 0.01);
   // Noise on a 30 N/mm approach: the estimate stays within 10 %.
   Spring n;

@@ -324,6 +324,10 @@ inline constexpr ParamDef kParamRows[] = {
    "low-pass weight of an accepted sample (the first is taken whole)", BF_Q16(p.cell.stiffness.alpha)},
   {0x2158, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1000), "control.stiffness_min_force_n", "N",
    "both ends of the window must be in contact (force at least this)", BF_Q16(p.cell.stiffness.min_force_n)},
+  {0x2159, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "control.stiffness_raise_gains", "",
+   "the schedule also raises the gains on a contact softer than cell.contact_stiffness_n_per_mm; off: it only lowers them on a stiffer one (first contact at a blade's edge reads soft)", BF_INT(p.cell.stiffness.raise_gains, bool)},
+  {0x215A, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "control.stiffness_rise_in_force", "",
+   "in steady FORCE a sample reading stiffer than the estimate still counts (the full patch after a first contact at the edge); off: the estimate learns only while the reference ramps", BF_INT(p.cell.stiffness.rise_in_force, bool)},
 
   // ---- cell (firmware/app) ----
   {0x2200, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(0), q(1000), "cell.f_ref_n", "N",

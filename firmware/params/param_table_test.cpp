@@ -117,15 +117,15 @@ TEST(ParamTable, RangeChecks) {
 }
 
 TEST(ParamTable, CrossFieldRulesRefuseAndChangeNothing) {
-  // delta_off must stay below delta_on (6 N).
+  // delta_off must stay below delta_on (1.5 N).
   WriteResult w = set(0x2105, 0, q(6));
   UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
   LONGS_EQUAL(Fault::InvalidParameter, w.fault);
-  LONGS_EQUAL(q(5), get(0x2105, 0));
-  // FC1 e base points must stay strictly increasing: p2 (-2 N) cannot go above p3 (0 N).
+  LONGS_EQUAL(default_param_set().cell.pid.delta_off.raw(), get(0x2105, 0));
+  // FC1 e base points must stay strictly increasing: p2 (-0.78 N) cannot go above p3 (0 N).
   w = set(0x2110, 3, q(1));
   UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(w.abort));
-  LONGS_EQUAL(q(-2), get(0x2110, 3));
+  LONGS_EQUAL(default_param_set().cell.pid.fc1_e.points[2].raw(), get(0x2110, 3));
   CHECK_TRUE(control::valid(g_active.cell.pid));  // inverse gaps untouched by the refused write
   // A monotone move is accepted and recomputes the axis.
   w = set(0x2110, 3, q(-1));
@@ -204,9 +204,9 @@ TEST(ParamTable, StringEntry) {
 }
 
 TEST(ParamTable, CycleSetsControllerPeriodsToo) {
-  // At 12 ms the default tables keep 14 % of delay-aware margin (Ki Tc triples): accepted with the
-  // default 10 % required, refused once 20 % is asked for.
-  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2231, 0, q(0.2)).abort));
+  // At 12 ms (Ki Tc triples) the default gains keep 32 % of delay-aware margin (g_crit 1.48, 2.05
+  // at 4 ms): accepted with the default 10 % required, refused once 40 % is asked for.
+  LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2231, 0, q(0.4)).abort));
   UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2222, 0, 12000).abort));
   LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2231, 0, q(0.1)).abort));
   LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2222, 0, 12000).abort));

@@ -311,7 +311,7 @@ TEST(ParamCli, PrintsValuesAndAbortMeanings) {
   int st = -1;
   std::string out = run_cmd(bin + " param --sim get control.kp0 then set cell.f_ref_n 17.5 then get cell.f_ref_n", &st);
   LONGS_EQUAL(0, st);
-  CHECK_TEXT(out.find("control.kp0 = 0.1 u/N") != std::string::npos, out.c_str());
+  CHECK_TEXT(out.find("control.kp0 = 0.125 u/N") != std::string::npos, out.c_str());
   CHECK_TEXT(out.find("cell.f_ref_n = 17.5 N") != std::string::npos, out.c_str());
   out = run_cmd(bin + " param --sim nmt start then set cell.f_ref_n 16", &st);
   LONGS_EQUAL(1, st);

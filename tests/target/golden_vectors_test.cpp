@@ -122,9 +122,11 @@ void check_hash(const char* what, std::uint64_t expected, std::uint64_t actual) 
 // lerps; gravity when compensate() became M (S_F - zero) - M S_G with constant g_T (fewer, other
 // roundings). Trig and fixed-gain PID stayed bit-identical through the same work.
 // Issue part 3 (delay-aware defaults, FC2 raising the binding limit) moved the dual fuzzy PID
-// (host and target_tests under QEMU mps2-an500 agree on the new value).
-constexpr std::uint64_t kGoldenDualFuzzyPid = 0x29782b00bc6641e8ull;  // issue part 3: delay-aware defaults, FC2 raises the limit
-constexpr std::uint64_t kGoldenFixedGainPid = 0x8f0b7211f35ab843ull;
+// (host and target_tests under QEMU mps2-an500 agree on the new value). Issue 13's tuned defaults
+// (base gains, FC1 domains and ranges, FC2 at 1.5 N, i_limit 0.064) moved both: the fixed-gain
+// sequence runs the default configuration's integral limit.
+constexpr std::uint64_t kGoldenDualFuzzyPid = 0x554b8097220b2421ull;  // issue 13: tuned defaults
+constexpr std::uint64_t kGoldenFixedGainPid = 0xa4331bb4ce79e82cull;  // issue 13: i_limit 0.064
 constexpr std::uint64_t kGoldenTrig = 0x32a1f1a32d75de72ull;
 constexpr std::uint64_t kGoldenGravity = 0x36f66fd3d20de5ccull;
 
