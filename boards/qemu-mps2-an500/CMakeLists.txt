@@ -31,7 +31,7 @@ if(BF_STEP_BUDGET STREQUAL "5500")
   unset(BF_STEP_BUDGET CACHE)
 endif()
 set(BF_STEP_BUDGET 2000 CACHE STRING "Budget (instructions, worst case) of the control step on Cortex-M7 (bench group 2)")
-set(BF_FULL_STEP_BUDGET 2800 CACHE STRING "Budget (instructions, worst case) of the full cell step on Cortex-M7 (bench group 1)")
+set(BF_FULL_STEP_BUDGET 2900 CACHE STRING "Budget (instructions, worst case) of the full cell step on Cortex-M7 (bench group 1)")
 # RSI parse of the full 464-byte packet (bench group 9): measured 11146 after the parser work, a
 # regression guard at + ~8 % (it was 31206 before; docs/rsi.md "Parser cost").
 set(BF_PARSE_BUDGET 12000 CACHE STRING "Budget (instructions) of rsi::parse_rob of the full RSI 3 packet on Cortex-M7 (bench group 9)")

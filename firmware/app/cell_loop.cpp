@@ -176,6 +176,7 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
         o.u_limit_mm = fx::min_of(control::correction_limit(c.speed_gain, fx::abs(s.f_ref_now_n - f_n)), c.max_step_mm);
         control::update(c.pid, s.pid, s.f_ref_now_n, f_n, o.u_limit_mm, o.pid);
         if (o.pid.fc2_on && c.pid.fc2_scales_limit) o.u_limit_mm = o.u_limit_mm * o.pid.lambda_p;  // the limit FC2 applied
+        if (c.stiffness.enabled) s.pid.gain_scale = control::watch_ringing(c.stiffness, s.stiffness, o.pid.e, c.contact_stiffness_n_per_mm);
         press = o.pid.u;
       }  // a stale sample: hold this cycle (the supervisor times the sensor out if it persists)
       break;

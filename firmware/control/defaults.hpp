@@ -88,21 +88,22 @@ constexpr FuzzyPidConfig default_fuzzy_pid_config() {
   // the ratio to the PID the bench tunes once; the bench's test seeds (101..120) judge it.
   // What it found: a PID core near the tuned PID's (Ki high: the robot's correction is the
   // integral of u, so I acts on the surface's slope), FC1 narrowed to the quality band (e +-2.3 N,
-  // ec +-5.6 N/cycle) where it shapes the gains, and FC2 on beyond the +-1.5 N band, where its
+  // ec +-2.8 N/cycle) where it shapes the gains, and FC2 on beyond the +-1.5 N band, where its
   // lambda_p lifts the speed gain loop's correction limit (fc2_scales_limit).
-  c.base = {0.125_q16, 7.68_q16, 0.32_q16};
+  c.base = {0.125_q16, 9.6_q16, 0.32_q16};
   c.mode = TuningMode::Dual;
   c.tc_us = 4000;
   c.fc1_e = make_axis({-2.34375_q16, -1.5625_q16, -0.78125_q16, 0_q16, 0.78125_q16, 1.5625_q16, 2.34375_q16});
-  c.fc1_ec = make_axis({-5.625_q16, -3.75_q16, -1.875_q16, 0_q16, 1.875_q16, 3.75_q16, 5.625_q16});
-  c.dkp = {{-0.1_q16, -0.066667_q16, -0.033333_q16, 0_q16, 0.033333_q16, 0.066667_q16, 0.1_q16}, tables::kDkp};
+  c.fc1_ec = make_axis({-2.8125_q16, -1.875_q16, -0.9375_q16, 0_q16, 0.9375_q16, 1.875_q16, 2.8125_q16});
+  c.dkp = {{-0.08_q16, -0.053333_q16, -0.026667_q16, 0_q16, 0.026667_q16, 0.053333_q16, 0.08_q16}, tables::kDkp};
   c.dki = {{-0.25_q16, -0.166667_q16, -0.083333_q16, 0_q16, 0.083333_q16, 0.166667_q16, 0.25_q16}, tables::kDki};
-  c.dkd = {{-0.0625_q16, -0.041667_q16, -0.020833_q16, 0_q16, 0.020833_q16, 0.041667_q16, 0.0625_q16}, tables::kDkd};
+  c.dkd = {{-0.05_q16, -0.033333_q16, -0.016667_q16, 0_q16, 0.016667_q16, 0.033333_q16, 0.05_q16}, tables::kDkd};
   c.fc2_e = make_axis({-18_q16, -12_q16, -6_q16, 0_q16, 6_q16, 12_q16, 18_q16});
   c.fc2_ec = make_axis({-21_q16, -15_q16, -9_q16, 0_q16, 9_q16, 15_q16, 21_q16});
-  // FC2 (docs/controller.md "FC2"): the paper's lambdas. Where FC2 is on, lambda_p also scales the
-  // cycle's correction limit (fc2_scales_limit): its boost reaches the robot.
-  c.lambda_p = {{2.2_q16, 2.0_q16, 1.8_q16, 1.6_q16, 1.4_q16, 1.2_q16, 1.0_q16}, tables::kLambdaP};
+  // FC2 (docs/controller.md "FC2"): Table 2's rules; lambda_p's singletons spread 1.25x wider than
+  // the paper's (up to 2.5 for its 2.2: the tuning), lambda_d the paper's. Where FC2 is on,
+  // lambda_p also scales the cycle's correction limit (fc2_scales_limit): its boost reaches the robot.
+  c.lambda_p = {{2.5_q16, 2.25_q16, 2.0_q16, 1.75_q16, 1.5_q16, 1.25_q16, 1.0_q16}, tables::kLambdaP};
   c.lambda_d = {{2.0_q16, 1.8_q16, 1.6_q16, 1.5_q16, 1.4_q16, 1.2_q16, 1.0_q16}, tables::kLambdaD};
   // delta: the issue's +-1.5 N quality band; off below 0.5 N (hysteresis).
   c.delta_on = 1.5_q16;
@@ -110,7 +111,7 @@ constexpr FuzzyPidConfig default_fuzzy_pid_config() {
   // The gains FC1 reaches are the ceilings (FC2's lambdas scale dKp and dKd within them); the
   // delay-aware margin (loop_margin.hpp) checks these at the configured stiffness.
   c.gain_min = {0_q16, 0_q16, 0_q16};
-  c.gain_max = {0.225_q16, 7.93_q16, 0.3825_q16};
+  c.gain_max = {0.125_q16 + 0.08_q16, 9.6_q16 + 0.25_q16, 0.32_q16 + 0.05_q16};  // Kp0 + dKp(PB) etc., to the LSB
   c.i_limit = 0.064_q16;
   c.output_unit_mm = 0.1_q16;  // the PID sum is read in 0.1 mm (docs/controller.md, "Units")
   return c;

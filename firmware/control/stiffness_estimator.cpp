@@ -6,6 +6,15 @@ namespace {
 constexpr std::uint8_t at(std::uint8_t head, std::uint8_t back) {
   return static_cast<std::uint8_t>((head + kStiffnessHistory - back) % kStiffnessHistory);
 }
+
+// nominal / L in Q16, L = the estimate, by default never below the nominal (raise_gains): nominal
+// (<= 127 N/mm: Q16 << 8 fits) over L in Q8, one 32-bit division.
+q16 schedule(const StiffnessEstimatorConfig& c, const StiffnessEstimatorState& s, q16 nominal) {
+  const std::int32_t nom = fx::min_of(nominal, q16::from_int(127)).raw() << 8;
+  const q16 l_sched = c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);
+  const std::int32_t est = l_sched.raw() >> 8 > 0 ? l_sched.raw() >> 8 : 1;
+  return q16::from_raw(nom / est);
+}
 }  // namespace
 
 void reset(StiffnessEstimatorState& s, q16 nominal) {
@@ -41,11 +50,28 @@ q16 observe(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 f
   if (!learn && raw < s.estimate) return s.gain_scale;
   s.estimate = fx::clamp(s.estimate + c.alpha * (raw - s.estimate), c.min_n_per_mm, c.max_n_per_mm);
   if (s.samples < 0xFFFF) ++s.samples;
-  // nominal / L_est in Q16: nominal (<= 127 N/mm: Q16 << 8 fits) over L_est in Q8.
-  const std::int32_t nom = fx::min_of(nominal, q16::from_int(127)).raw() << 8;
-  const q16 l_sched = c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);  // lower only, by default
-  const std::int32_t est = l_sched.raw() >> 8 > 0 ? l_sched.raw() >> 8 : 1;
-  s.gain_scale = q16::from_raw(nom / est);
+  s.gain_scale = schedule(c, s, nominal);
+  return s.gain_scale;
+}
+
+q16 watch_ringing(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 e, q16 nominal) {
+  if (c.ring_limit == 0) return s.gain_scale;
+  if (c.ring_error_n < fx::abs(e)) {
+    const bool neg = e.raw() < 0;
+    if (neg != s.ring_neg) {
+      s.ring_neg = neg;
+      s.ring = static_cast<std::uint8_t>(s.ring + c.ring_step > 255 ? 255 : s.ring + c.ring_step);
+    }
+  }
+  if (s.ring > 0) --s.ring;
+  if (s.ring <= c.ring_limit) return s.gain_scale;
+  s.ring = 0;
+  if (s.ring_fired < 0xFF) ++s.ring_fired;
+  // The estimate may sit below the nominal (a first contact at the edge): the loop rang at the
+  // gains as scheduled, so the rise starts from what they were scheduled for.
+  const q16 from = c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);
+  s.estimate = fx::min_of(from * c.ring_raise, c.max_n_per_mm);
+  s.gain_scale = schedule(c, s, nominal);
   return s.gain_scale;
 }
 

@@ -39,10 +39,11 @@ struct StiffnessEstimatorConfig {
   std::uint8_t window_cycles = 16;           // W: 64 ms (a 20 N/s reference ramp: 1.3 N)
   std::uint8_t lag_cycles = 3;               // D: delay + lags in cycles
   q16 min_dz_mm = q16::from_raw(655);        // 0.01 mm of commanded motion over the window (0.6 N at 60 N/mm)
-  q16 min_df_n = q16::from_int(1);           // 1 N over the window (the ramp gives 1.3 N): above the
-                                             // fluctuation's reach (issue 13's tuning, docs/controller.md)
+  q16 min_df_n = q16::from_raw(32768);       // 0.5 N over the window: well below the ramp's 1.3 N (a
+                                             // threshold near it keeps only the noisy-high samples)
   q16 min_force_n = q16::from_int(1);        // both ends of the window in contact (no free-space motion in dz)
-  q16 alpha = q16::from_raw(3146);           // low-pass weight of a new sample (0.048: ~20 samples)
+  q16 alpha = q16::from_raw(1966);           // low-pass weight of a new sample (0.03: ~33 samples;
+                                             // issue 13's tuning, docs/controller.md)
   // Off (the default): the schedule only cools the gains on a contact stiffer than the nominal
   // (gain_scale <= 1); a softer reading leaves them as designed. First contact is made at the
   // blade's edge, where part of the patch is on the blade: there the wheel reads softer than along
@@ -54,6 +55,18 @@ struct StiffnessEstimatorConfig {
   // (off: nothing is learnt there). The edge's partial patch reads soft at first contact; along
   // the pass the full patch is stiffer, and a stiff wheel's gains must cool to it.
   bool rise_in_force = false;
+  // The ringing watch (watch_ringing): large errors that keep changing sign, faster than a surface
+  // or a cut-in makes them, say the loop is hotter than the estimate: the estimate rises by
+  // ring_raise (from at least the nominal), the gains cool. Each sign change of an error beyond
+  // ring_error_n adds ring_step to a counter that falls by one per cycle; above ring_limit it fires
+  // and restarts. Defaults (12, 40): a change every 2 cycles fires after 5 changes, every 4 cycles
+  // after 6; changes 12 or more cycles apart never add up (a blade's deviation changes sign every
+  // 30 cycles or more at 60 mm/s). Found with the bench's training seeds (docs/controller.md).
+  // ring_limit 0: off.
+  q16 ring_error_n = q16::from_raw(98304);   // 1.5 N: the quality band (FC2's switch)
+  std::uint8_t ring_step = 12;
+  std::uint8_t ring_limit = 40;
+  q16 ring_raise = q16::from_raw(98304);     // x1.5 per firing
 };
 
 struct StiffnessEstimatorState {
@@ -63,6 +76,9 @@ struct StiffnessEstimatorState {
   q16 estimate{};                               // L_est, N/mm
   q16 gain_scale = q16::one();                  // nominal / L_est
   std::uint16_t samples = 0;                    // accepted samples since reset
+  std::uint8_t ring = 0;                        // the ringing watch's counter
+  bool ring_neg = false;                        // sign of the last large error
+  std::uint8_t ring_fired = 0;                  // times the watch raised the estimate (saturates)
 };
 
 // `nominal`: the stiffness the gains were designed for (the cell's contact_stiffness_n_per_mm).
@@ -80,6 +96,9 @@ void reset(StiffnessEstimatorState& s, q16 nominal);
 q16 observe(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 f_n, q16 nominal, bool learn = true);
 // Inline: the cell calls it every cycle in APPROACH and FORCE (the full step's budget is tight).
 inline void commanded(StiffnessEstimatorState& s, q16 press_mm) { s.z_cmd += press_mm; }
+// The ringing watch, once per FORCE cycle with that cycle's force error e = F_ref - F (N). Returns
+// the gain scale to use from the next cycle (raised estimate, cooler gains, when it fires).
+q16 watch_ringing(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 e, q16 nominal);
 
 // Structural validation: 0 < min <= nominal <= max <= 127 N/mm, W >= 1 and W + D < history,
 // thresholds positive (|dz| >= 1/256 mm), alpha in (0, 1].

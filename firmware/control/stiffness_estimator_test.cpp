@@ -55,7 +55,7 @@ TEST(StiffnessEstimator, FindsTheStiffnessOfAnApproachFrom5To60) {
       sp.c.raise_gains = raise;
       sp.l = l;
       q16 scale{};
-      for (int i = 0; i < 160; ++i) scale = sp.cycle(0.02);  // pressing at 5 mm/s
+      for (int i = 0; i < 400; ++i) scale = sp.cycle(0.02);  // pressing at 5 mm/s
       DOUBLES_EQUAL(l, sp.s.estimate.to_double(), 0.02 * l);
       // By default a softer wheel keeps the gains as designed; a stiffer one always cools them.
       const double expected = raise || l > 15 ? 15.0 / l : 1.0;
@@ -135,6 +135,42 @@ TEST(StiffnessEstimator, LearnsOnlyWhenTold) {
     ++sp.k;
   }
   LONGS_EQUAL(0, sp.s.samples);
-  for (int i = 0; i < 100; ++i) sp.cycle(0.02);  // the history kept filling: learning starts at once
+  for (int i = 0; i < 250; ++i) sp.cycle(0.02);  // the history kept filling: learning starts at once
   DOUBLES_EQUAL(60.0, sp.s.estimate.to_double(), 1.0);
+}
+
+// The ringing watch: errors beyond 1.5 N changing sign every 2 cycles (a loop near its critical
+// gain) fire it within a few periods: the estimate rises by 1.5 from the nominal and the gains
+// cool by 1/1.5; it restarts and fires again if the ringing goes on.
+TEST(StiffnessEstimator, RingingRaisesTheEstimateAndCoolsTheGains) {
+  StiffnessEstimatorConfig c{};
+  StiffnessEstimatorState s{};
+  reset(s, 15_q16);
+  int fired_at = -1;
+  for (int k = 0; k < 40 && fired_at < 0; ++k) {
+    (void)watch_ringing(c, s, (k / 2) % 2 != 0 ? 4_q16 : -4_q16, 15_q16);
+    if (s.ring_fired == 1) fired_at = k;
+  }
+  CHECK(fired_at > 0 && fired_at < 12);
+  DOUBLES_EQUAL(22.5, s.estimate.to_double(), 0.01);
+  DOUBLES_EQUAL(1.0 / 1.5, s.gain_scale.to_double(), 0.002);
+  for (int k = 0; k < 40; ++k) (void)watch_ringing(c, s, (k / 2) % 2 != 0 ? 4_q16 : -4_q16, 15_q16);
+  CHECK(s.ring_fired >= 2);
+  CHECK(s.gain_scale.to_double() < 0.45);
+}
+
+// What it must not read as ringing: a blade's deviation (large errors whose sign changes every 30
+// cycles, 60 mm/s over a 2.5 mm wavelength), noise inside the band, and anything when it is off.
+TEST(StiffnessEstimator, SlowLargeErrorsAndSmallFastOnesAreNotRinging) {
+  StiffnessEstimatorConfig c{};
+  StiffnessEstimatorState s{};
+  reset(s, 15_q16);
+  for (int k = 0; k < 3000; ++k) (void)watch_ringing(c, s, (k / 30) % 2 != 0 ? 6_q16 : -6_q16, 15_q16);
+  LONGS_EQUAL(0, s.ring_fired);
+  for (int k = 0; k < 3000; ++k) (void)watch_ringing(c, s, k % 2 != 0 ? 1.4_q16 : -1.4_q16, 15_q16);
+  LONGS_EQUAL(0, s.ring_fired);
+  LONGS_EQUAL(q16::one().raw(), s.gain_scale.raw());
+  c.ring_limit = 0;
+  for (int k = 0; k < 100; ++k) (void)watch_ringing(c, s, k % 2 != 0 ? 8_q16 : -8_q16, 15_q16);
+  LONGS_EQUAL(0, s.ring_fired);
 }

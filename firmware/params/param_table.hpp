@@ -328,6 +328,14 @@ inline constexpr ParamDef kParamRows[] = {
    "the schedule also raises the gains on a contact softer than cell.contact_stiffness_n_per_mm; off: it only lowers them on a stiffer one (first contact at a blade's edge reads soft)", BF_INT(p.cell.stiffness.raise_gains, bool)},
   {0x215A, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "control.stiffness_rise_in_force", "",
    "in steady FORCE a sample reading stiffer than the estimate still counts (the full patch after a first contact at the edge); off: the estimate learns only while the reference ramps", BF_INT(p.cell.stiffness.rise_in_force, bool)},
+  {0x215B, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(100), "control.stiffness_ring_error_n", "N",
+   "ringing watch: a sign change of an error beyond this counts", BF_Q16(p.cell.stiffness.ring_error_n)},
+  {0x215C, 0, 0, PType::U8, Access::Rw, Source::Config, false, 1, 255, "control.stiffness_ring_step", "",
+   "ringing watch: added to its counter per counted sign change (the counter falls by 1 per cycle)", BF_INT(p.cell.stiffness.ring_step, std::uint8_t)},
+  {0x215D, 0, 0, PType::U8, Access::Rw, Source::Config, false, 0, 255, "control.stiffness_ring_limit", "",
+   "ringing watch fires above this count: the stiffness estimate rises by ring_raise, the gains cool; 0: off", BF_INT(p.cell.stiffness.ring_limit, std::uint8_t)},
+  {0x215E, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(1), q(4), "control.stiffness_ring_raise", "1",
+   "ringing watch: factor on the stiffness estimate per firing", BF_Q16(p.cell.stiffness.ring_raise)},
 
   // ---- cell (firmware/app) ----
   {0x2200, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(0), q(1000), "cell.f_ref_n", "N",

@@ -204,7 +204,7 @@ TEST(ParamTable, StringEntry) {
 }
 
 TEST(ParamTable, CycleSetsControllerPeriodsToo) {
-  // At 12 ms (Ki Tc triples) the default gains keep 32 % of delay-aware margin (g_crit 1.48, 2.05
+  // At 12 ms (Ki Tc triples) the default gains keep 35 % of delay-aware margin (g_crit 1.54, 2.17
   // at 4 ms): accepted with the default 10 % required, refused once 40 % is asked for.
   LONGS_EQUAL(static_cast<long>(Abort::None), static_cast<long>(set(0x2231, 0, q(0.4)).abort));
   UNSIGNED_LONGS_EQUAL(0x06040043, static_cast<std::uint32_t>(set(0x2222, 0, 12000).abort));

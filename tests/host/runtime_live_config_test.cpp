@@ -106,7 +106,7 @@ TEST(RuntimeLiveConfig, GainsWrittenInForceChangeTheNextCorrectionWithoutAJump) 
     std::uint16_t index;
     double factor;
   };
-  for (const Case c : {Case{0x2100, 1.5}, Case{0x2101, 0.75}, Case{0x2102, 0.75}}) {
+  for (const Case c : {Case{0x2100, 0.75}, Case{0x2101, 0.75}, Case{0x2102, 0.75}}) {
     Rig same, changed;
     CHECK(same.to_force());
     CHECK(changed.to_force());

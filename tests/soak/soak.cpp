@@ -488,8 +488,10 @@ class Soak {
       }
       if (cycle_ >= late_until_ && chance(p)) {
         inject(kRsiLate);
-        late_until_ = cycle_ + uni(3, 30);
-        late_next_cycle_ = chance(0.5);
+        // Every other injection is a whole cycle late for longer than the Delay limit (10): the
+        // RsiLate reaction is then seen in every soak, not only when the dice allow it.
+        late_next_cycle_ = !late_next_cycle_;
+        late_until_ = cycle_ + (late_next_cycle_ ? uni(12, 30) : uni(3, 30));
       }
       if (chance(p / 1.5)) start_robot(true);
     }
@@ -881,13 +883,16 @@ class Soak {
         if (chance(0.01)) queue_write(Sdo::WriteNotLive);
         else if (chance(0.005)) queue_write(Sdo::WriteInvalid);
         else if (chance(0.005)) queue_write(Sdo::WriteLive);
-        else if (chance(0.002)) {
-          const bool cut = chance(0.5);
-          inject(cut ? kStoreCut : kStore);
-          queue_store(cut, false);
-        } else if (chance(0.0005)) {
-          inject(kRestore);
-          queue_store(chance(0.3), true);
+        else if (chance(0.0025)) {
+          // Every fourth is a restore (0x1011): a short soak sees one, not only when the dice allow it.
+          if (++idle_stores_ % 4 == 0) {
+            inject(kRestore);
+            queue_store(chance(0.3), true);
+          } else {
+            const bool cut = chance(0.5);
+            inject(cut ? kStoreCut : kStore);
+            queue_store(cut, false);
+          }
         }
         if (!plc_queue_.empty()) return;
         if (cycle_ < idle_until_) return;
@@ -1133,6 +1138,7 @@ class Soak {
   std::uint64_t silence_until_ = 0, garbage_until_ = 0, busoff_until_ = 0, passive_until_ = 0, saturate_until_ = 0,
                 critical_until_ = 0, loss_until_ = 0, late_until_ = 0, reboot_at_ = 0, robot_restart_at_ = 0;
   bool late_next_cycle_ = false, flood_ = false;
+  unsigned idle_stores_ = 0;  // store/restore requests made in IDLE
   std::vector<WireItem> wire_;
   std::optional<WireItem> held_;
   std::uint64_t wire_order_ = 0;

@@ -124,9 +124,9 @@ void check_hash(const char* what, std::uint64_t expected, std::uint64_t actual) 
 // Issue part 3 (delay-aware defaults, FC2 raising the binding limit) moved the dual fuzzy PID
 // (host and target_tests under QEMU mps2-an500 agree on the new value). Issue 13's tuned defaults
 // (base gains, FC1 domains and ranges, FC2 at 1.5 N, i_limit 0.064) moved both: the fixed-gain
-// sequence runs the default configuration's integral limit.
-constexpr std::uint64_t kGoldenDualFuzzyPid = 0x554b8097220b2421ull;  // issue 13: tuned defaults
-constexpr std::uint64_t kGoldenFixedGainPid = 0xa4331bb4ce79e82cull;  // issue 13: i_limit 0.064
+// sequence runs on the default configuration (its integral limit, its base gains).
+constexpr std::uint64_t kGoldenDualFuzzyPid = 0xca9937b4a4b52346ull;  // issue 13: tuned defaults
+constexpr std::uint64_t kGoldenFixedGainPid = 0xfb7b87f151c4e012ull;  // issue 13: the default configuration it starts from
 constexpr std::uint64_t kGoldenTrig = 0x32a1f1a32d75de72ull;
 constexpr std::uint64_t kGoldenGravity = 0x36f66fd3d20de5ccull;
 
