@@ -96,9 +96,9 @@ TEST(ParamOverVcan, RawFramesAndTheTool) {
   std::string out;
   // The tool over SocketCAN.
   LONGS_EQUAL(0, tool(ifname, {"get", "control.kp0", "device_name", "fc1.e.points"}, out));
-  CHECK_TEXT(out.find("control.kp0 = 0.1 u/N") != std::string::npos, out.c_str());
+  CHECK_TEXT(out.find("control.kp0 = 0.125 u/N") != std::string::npos, out.c_str());
   CHECK_TEXT(out.find("device_name = beltforce") != std::string::npos, out.c_str());
-  CHECK_TEXT(out.find("fc1.e.points = -6, -4, -2, 0, 2, 4, 6 N") != std::string::npos, out.c_str());
+  CHECK_TEXT(out.find("fc1.e.points = -2.34375, -1.5625, -0.78125, 0, 0.78125, 1.5625, 2.34375 N") != std::string::npos, out.c_str());
   // Raw requests with cansend, answers with candump (CiA 301 frames, written out here). candump
   // starts after the tool's run so it sees only these answers.
   CanDump dump(ifname);
