@@ -111,7 +111,7 @@ constexpr FuzzyPidConfig default_fuzzy_pid_config() {
   // The gains FC1 reaches are the ceilings (FC2's lambdas scale dKp and dKd within them); the
   // delay-aware margin (loop_margin.hpp) checks these at the configured stiffness.
   c.gain_min = {0_q16, 0_q16, 0_q16};
-  c.gain_max = {0.125_q16 + 0.08_q16, 9.6_q16 + 0.25_q16, 0.32_q16 + 0.05_q16};  // Kp0 + dKp(PB) etc., to the LSB
+  c.gain_max = {c.base.kp + c.dkp.singletons[PB], c.base.ki + c.dki.singletons[PB], c.base.kd + c.dkd.singletons[PB]};
   c.i_limit = 0.064_q16;
   c.output_unit_mm = 0.1_q16;  // the PID sum is read in 0.1 mm (docs/controller.md, "Units")
   return c;

@@ -7,11 +7,17 @@ constexpr std::uint8_t at(std::uint8_t head, std::uint8_t back) {
   return static_cast<std::uint8_t>((head + kStiffnessHistory - back) % kStiffnessHistory);
 }
 
-// nominal / L in Q16, L = the estimate, by default never below the nominal (raise_gains): nominal
-// (<= 127 N/mm: Q16 << 8 fits) over L in Q8, one 32-bit division.
+// The stiffness the gains are scheduled for: the estimate, by default never below the nominal
+// (raise_gains off: the schedule only cools).
+q16 scheduled_stiffness(const StiffnessEstimatorConfig& c, const StiffnessEstimatorState& s, q16 nominal) {
+  return c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);
+}
+
+// nominal / L in Q16, L = scheduled_stiffness: nominal (<= 127 N/mm: Q16 << 8 fits) over L in Q8,
+// one 32-bit division.
 q16 schedule(const StiffnessEstimatorConfig& c, const StiffnessEstimatorState& s, q16 nominal) {
   const std::int32_t nom = fx::min_of(nominal, q16::from_int(127)).raw() << 8;
-  const q16 l_sched = c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);
+  const q16 l_sched = scheduled_stiffness(c, s, nominal);
   const std::int32_t est = l_sched.raw() >> 8 > 0 ? l_sched.raw() >> 8 : 1;
   return q16::from_raw(nom / est);
 }
@@ -45,8 +51,8 @@ q16 observe(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s, q16 f
   const std::int32_t dz_raw = fx::abs(dz).raw();
   const std::int32_t l_q8 = (df_raw << 8) / dz_raw;  // <= 2^31 / 2^8 with dz >= 1/256 mm: the shift below fits
   const q16 raw = fx::clamp(q16::from_raw(fx::detail::sat32(std::int64_t{l_q8} << 8)), c.min_n_per_mm, c.max_n_per_mm);
-  // Steady FORCE: closed-loop data reads the wheel soft (header), so only a stiffer reading counts
-  // there; it is what cools the gains once the full patch bears after a first contact at the edge.
+  // Steady FORCE (rise_in_force only, off by default): only a stiffer reading counts there. Closed-
+  // loop samples read both soft and stiff, so this one-sided use ratchets (docs/controller.md).
   if (!learn && raw < s.estimate) return s.gain_scale;
   s.estimate = fx::clamp(s.estimate + c.alpha * (raw - s.estimate), c.min_n_per_mm, c.max_n_per_mm);
   if (s.samples < 0xFFFF) ++s.samples;
@@ -69,8 +75,7 @@ q16 watch_ringing(const StiffnessEstimatorConfig& c, StiffnessEstimatorState& s,
   if (s.ring_fired < 0xFF) ++s.ring_fired;
   // The estimate may sit below the nominal (a first contact at the edge): the loop rang at the
   // gains as scheduled, so the rise starts from what they were scheduled for.
-  const q16 from = c.raise_gains ? s.estimate : fx::max_of(s.estimate, nominal);
-  s.estimate = fx::min_of(from * c.ring_raise, c.max_n_per_mm);
+  s.estimate = fx::min_of(scheduled_stiffness(c, s, nominal) * c.ring_raise, c.max_n_per_mm);
   s.gain_scale = schedule(c, s, nominal);
   return s.gain_scale;
 }

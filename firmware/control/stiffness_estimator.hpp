@@ -51,9 +51,10 @@ struct StiffnessEstimatorConfig {
   // hot once the whole patch bears. On: the gains also rise on a softer contact (a cell whose
   // first contact is on the full patch; docs/controller.md).
   bool raise_gains = false;
-  // In steady FORCE (learn == false) a sample that reads stiffer than the estimate still counts
-  // (off: nothing is learnt there). The edge's partial patch reads soft at first contact; along
-  // the pass the full patch is stiffer, and a stiff wheel's gains must cool to it.
+  // On: in steady FORCE (learn == false) a sample that reads stiffer than the estimate still counts
+  // (off, the default: nothing is learnt there). It catches the full patch after a first contact
+  // at the edge, but closed-loop samples read stiff whenever the surface moves against the
+  // correction, so the estimate ratchets up on a wavy blade (docs/controller.md "Tuning").
   bool rise_in_force = false;
   // The ringing watch (watch_ringing): large errors that keep changing sign, faster than a surface
   // or a cut-in makes them, say the loop is hotter than the estimate: the estimate rises by
