@@ -346,7 +346,39 @@ int main() {
   }
   bench_group();
 
-  if (cell.left_force != 0) {
+  // Group 11: group 1's full step with the learned feedforward on (control.pass_learning, off by
+  // default), a table learnt by an earlier pass: after the reference ramp every cycle reads and
+  // sends it and learns (one division per bin).
+  static CellBench learning;
+  learning.cfg.pass_learning.enabled = true;
+  learning.enter_force(tool_gravity());
+  learning.st.learn.passes = 1;
+  learning.st.learn.valid_lo = 0;
+  learning.st.learn.valid_hi = control::kPassBins;
+  for (std::uint16_t b = 0; b < control::kPassBins; ++b) learning.st.learn.table[b] = noise(6000);
+  for (int k = 0; k < kN; ++k) {
+    Wrench6 raw{};
+    raw[2] = cell_profile(k % 300) + noise(40000);
+    raw[0] = noise(20000);
+    raw[1] = noise(20000);
+    Pose6 flange = moving_flange(k);
+    q16 spring = learning.contact_force(cell_profile(k % 300));
+    opaque(raw);
+    opaque(flange);
+    opaque(spring);
+    bench_begin();
+    learning.in.force.belt = sensing::compensate(s.grav, raw, flange);
+    learning.in.force.belt[2] = spring;
+    learning.in.robot_pose = flange;
+    const app::CellOutputs o = learning.run();
+    bench_end();
+    learning.moved(o);
+    if (o.state != app::CellState::Force) ++learning.left_force;
+    sink ^= o.rkorr.z.raw();
+  }
+  bench_group();
+
+  if (cell.left_force != 0 || learning.left_force != 0) {
     semihost::puts("bench: the cell left FORCE in ");
     semihost::put_dec(static_cast<std::uint64_t>(cell.left_force));
     semihost::puts(" cycles: counts are not of the FORCE path\n");

@@ -30,8 +30,8 @@ awk -v budget="$BUDGET" -v full_budget="$FULL_BUDGET" -v parse_budget="$PARSE_BU
     g = $3 + 0; sub(":", "", g); n[g] = v["n"]; mn[g] = v["min"]; mx[g] = v["max"]; me[g] = v["mean"]; ng = g + 1
   }
   END {
-    split("empty bracket|full step: compensate + app::step (FORCE)|core: compensate+correction_limit+update|control::update (FC1+FC2+PID+clamp)|sensing::compensate (gravity + belt frame)|  of which R(A,B,C): sensing::rot_from_pose|  of which one fx::sincos_deg|control::correction_limit (speed gain)|app::step alone (FORCE)|rsi::parse_rob (full RSI 3 packet, 464 B)|rsi::format_sen (reply with RKorr)", name, "|")
-    if (ng < 11) { print "run-bench: expected 11 groups, got " ng; exit 2 }
+    split("empty bracket|full step: compensate + app::step (FORCE)|core: compensate+correction_limit+update|control::update (FC1+FC2+PID+clamp)|sensing::compensate (gravity + belt frame)|  of which R(A,B,C): sensing::rot_from_pose|  of which one fx::sincos_deg|control::correction_limit (speed gain)|app::step alone (FORCE)|rsi::parse_rob (full RSI 3 packet, 464 B)|rsi::format_sen (reply with RKorr)|full step, learned feedforward on (2nd pass)", name, "|")
+    if (ng < 12) { print "run-bench: expected 12 groups, got " ng; exit 2 }
     base = me[0]
     printf "Cortex-M7 instructions per call (mps2-an500, benchcount plugin), net of the empty bracket (%.1f):\n", base
     printf "  %-52s %6s %8s %8s %8s\n", "group", "n", "min", "mean", "max"

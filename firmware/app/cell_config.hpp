@@ -13,6 +13,7 @@
 
 #include "firmware/control/defaults.hpp"
 #include "firmware/control/fuzzy_pid.hpp"
+#include "firmware/control/pass_learning.hpp"
 #include "firmware/control/speed_gain.hpp"
 #include "firmware/control/stiffness_estimator.hpp"
 #include "firmware/fixed/fixed.hpp"
@@ -96,6 +97,8 @@ struct CellConfig {
   // Online contact stiffness and the gain schedule K * (contact_stiffness / L_est)
   // (control/stiffness_estimator.hpp); contact_stiffness_n_per_mm is the nominal the gains are for.
   control::StiffnessEstimatorConfig stiffness{};
+  // The learned feedforward along repeated passes (control/pass_learning.hpp); off by default.
+  control::PassLearningConfig pass_learning{};
 
   // --- the other modules' configs (owned by them; the cell takes them at construction) ---
   sensing::ati::AtiDriverConfig ati{};  // ATI NETCANOEM driver (base ID, poll period, timeouts, tare)
@@ -119,6 +122,7 @@ enum class CommandKind : std::uint8_t {
   Reset = 4,      // FAULT -> IDLE (clears the latch)
   Tare = 5,       // capture the sensor bias (only while out of contact: IDLE)
   SetForceRef = 6,  // value = new F_ref in N (refused outside the working range)
+  ForgetPath = 7,   // discard the learnt feedforward (a new program or blade type): any state
 };
 
 struct Command {

@@ -72,6 +72,7 @@ Fault validate(const CellConfig& c) {
   if (c.delay_cycles < 1 || c.delay_cycles > control::kMaxDelayCycles || c.robot_lag_us > 1000000 || c.sensing_lag_us > 1000000)
     return Fault::InvalidParameter;
   if (!control::valid(c.stiffness, c.contact_stiffness_n_per_mm) && c.stiffness.enabled) return Fault::InvalidParameter;
+  if (!control::valid(c.pass_learning)) return Fault::InvalidParameter;
   if (!control::check_loop_margin(c.pid, loop_model(c), c.stability_margin).stable) return Fault::UnstableGains;
 
   if (!reference_in_range(c, c.f_ref_n)) return Fault::ReferenceOutOfRange;

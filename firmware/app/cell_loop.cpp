@@ -22,9 +22,19 @@ CellModel prepare(const CellConfig& c) {
 }
 
 void init(const CellConfig& c, CellLoopState& s) {
-  s = CellLoopState{};
-  s.f_ref_target_n = c.f_ref_n;
+  // Field by field: `s = CellLoopState{}` would build the learnt table (4 KiB) as a temporary on
+  // the stack first (8 KiB on the MCUs). Forgetting it is O(1): its bins are never read again.
+  s.sm = StateMachine{};
+  control::reset(s.pid);
   control::reset(s.stiffness, c.contact_stiffness_n_per_mm);
+  control::forget(s.learn);
+  s.sup = SupervisorState{};
+  s.limiter = rsi::LimiterState{};
+  s.faults = FaultLog{};
+  s.f_ref_target_n = c.f_ref_n;
+  s.f_ref_now_n = q16::zero();
+  s.backed_off_mm = q16::zero();
+  s.total_clipped_last = false;
 }
 
 Fault restart_session(CellLoopState& s) {
@@ -88,6 +98,10 @@ CommandResult apply_command(const CellConfig& c, CellLoopState& s, const Command
       s.f_ref_target_n = cmd.value;  // FORCE ramps to it; the others take it on entering FORCE
       r.accepted = true;
       return r;
+    case CommandKind::ForgetPath:
+      control::forget(s.learn);
+      r.accepted = true;
+      return r;
   }
   return r;
 }
@@ -145,6 +159,7 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
     // The integral is in controller units (u = sum * output_unit_mm), within +-i_limit.
     control::set_integral(s.pid, fx::clamp(m.approach_step_mm / c.pid.output_unit_mm, -c.pid.i_limit, c.pid.i_limit));
     s.f_ref_now_n = f_n;
+    control::begin_pass(s.learn);
   }
   // A retract is clear once it has sent retract_clear_distance_mm of motion while the force stayed
   // below the clear force (any higher sample starts the distance again).
@@ -179,6 +194,9 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
         if (c.stiffness.enabled) s.pid.gain_scale = control::watch_ringing(c.stiffness, s.stiffness, o.pid.e, c.contact_stiffness_n_per_mm);
         press = o.pid.u;
       }  // a stale sample: hold this cycle (the supervisor times the sensor out if it persists)
+      // The learned feedforward (off by default) on top of the feedback; it learns from `press`.
+      if (c.pass_learning.enabled)
+        press += control::step(c.pass_learning, s.learn, s.f_ref_now_n == s.f_ref_target_n, press, fresh);
       break;
     case CellState::Retract: press = -m.retract_step_mm; break;
     case CellState::Fault:
@@ -216,6 +234,9 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
       dispatch(s.sm, CellEvent::Clear);
     }
   }
+
+  // A pass ends when FORCE does: into RETRACT it counts, into FAULT what was learnt is discarded.
+  if (s.learn.in_pass && s.sm.state != CellState::Force) control::end_pass(s.learn, s.sm.state == CellState::Retract);
 
   o.state = s.sm.state;
   o.correcting = correcting(s.sm);

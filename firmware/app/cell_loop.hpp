@@ -85,10 +85,12 @@ struct CellOutputs {
   std::uint8_t limit_flags = 0;   // rsi::LimitFlag bits
 };
 
+// init() resets it field by field (no 4 KiB temporary on an MCU's stack): a new field goes there too.
 struct CellLoopState {
   StateMachine sm{};
   control::FuzzyPidState pid{};
   control::StiffnessEstimatorState stiffness{};  // L_est and the gain schedule (APPROACH, FORCE)
+  control::PassLearningState learn{};            // the learned feedforward (kept across passes)
   SupervisorState sup{};
   rsi::LimiterState limiter{};
   FaultLog faults{};

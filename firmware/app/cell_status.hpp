@@ -23,6 +23,7 @@ struct CellStatus {
   std::uint32_t overruns = 0;
   // The robot program's commands (<BfCmd>): carried out / refused or malformed (0x3009, 0x300A).
   std::uint32_t robot_commands = 0, robot_commands_refused = 0;
+  std::uint16_t passes_learnt = 0;  // the learnt feedforward's passes (0x300B)
   const FaultLog* faults = nullptr;  // occurrence counters: new occurrences go to 0x1003 and EMCY
 };
 

@@ -12,7 +12,7 @@
 // restore are accepted only in NMT pre-operational, or after writing the unlock signature to
 // 0x2000 (valid until an NMT state change, a reset, or 60 s without a successful write).
 // Refused: abort 0x08000020. Not-live parameters while the cell is correcting: abort 0x08000022.
-// Commands (0x2010-0x2014) need no unlock: the cell's state machine decides (refused: 0x08000022).
+// Commands (0x2010-0x2015) need no unlock: the cell's state machine decides (refused: 0x08000022).
 //
 // LSS (CiA 305, lss_slave.hpp) is served in every NMT state. A node ID configured by LSS is the
 // 0x2F00 value (one pending ID, one path): it takes effect at NMT reset communication, or at
@@ -640,6 +640,7 @@ class ParamNode {
       case 0x3008: return static_cast<std::int64_t>(last_refusal_);
       case 0x3009: return st.robot_commands;
       case 0x300A: return st.robot_commands_refused;
+      case 0x300B: return st.passes_learnt;
       case 0x1F56: return program_id_;
       case 0x1018:
         if (row.sub == 4) return serial_;
@@ -693,6 +694,7 @@ class ParamNode {
       case 0x2012: k = app::CommandKind::Retract; break;
       case 0x2013: k = app::CommandKind::Reset; break;
       case 0x2014: k = app::CommandKind::Tare; break;
+      case 0x2015: k = app::CommandKind::ForgetPath; break;
       default: return canopen::Abort::UnsupportedAccess;
     }
     const app::Command cmd{k, fx::q16::from_int(static_cast<std::int32_t>(v))};

@@ -37,6 +37,26 @@ namespace bf::params {
 using Getter = std::int64_t (*)(const ParamSet& p, std::uint8_t i);
 using Setter = Check (*)(ParamSet& p, std::uint8_t i, std::int64_t v);
 
+// Whether the rows carry their descriptions. The host tools need them (docs, EDS, `beltforce
+// param`); the device never serves them, so bare-metal images (arm-none-eabi) leave them out:
+// 12.7 KB of flash on the NUCLEO. Set BF_PARAM_DOCS to override.
+#ifndef BF_PARAM_DOCS
+#if defined(__arm__) && !defined(__linux__)
+#define BF_PARAM_DOCS 0
+#else
+#define BF_PARAM_DOCS 1
+#endif
+#endif
+
+// A row's description: kept or dropped at compile time (a dropped literal is never emitted: the
+// constant table stores no pointer to it).
+struct ParamDoc {
+  std::string_view text{};
+  constexpr ParamDoc() = default;
+  constexpr ParamDoc(const char* s) : text(BF_PARAM_DOCS ? std::string_view(s) : std::string_view{}) {}  // NOLINT: implicit by design
+  constexpr operator std::string_view() const { return text; }
+};
+
 struct ParamDef {
   std::uint16_t index;
   std::uint8_t sub;
@@ -46,7 +66,8 @@ struct ParamDef {
   Source source;
   bool live;           // may be written while the cell is correcting (APPROACH, FORCE, RETRACT)
   std::int64_t min, max;  // accepted range in stored units (Q16: raw, i.e. value * 65536)
-  std::string_view name, unit, description;
+  std::string_view name, unit;
+  ParamDoc description;
   Getter get;          // Config rows only (not strings)
   Setter set;          // Config rows with write access only (not strings)
   std::string_view device_default{};  // Device rows: EDS DefaultValue (may use $NODEID)
@@ -246,6 +267,7 @@ inline constexpr ParamDef kParamRows[] = {
   {0x2012, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.retract", "", "write 1: APPROACH / FORCE -> RETRACT", nullptr, nullptr, "1"},
   {0x2013, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.reset", "", "write 1: FAULT -> IDLE once the fault motion has ended", nullptr, nullptr, "1"},
   {0x2014, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.tare", "", "write 1: capture the sensor bias (IDLE, out of contact)", nullptr, nullptr, "1"},
+  {0x2015, 0, 0, PType::U8, Access::Wo, Source::Device, false, 1, 1, "cmd.forget_path", "", "write 1: discard the learnt feedforward along the pass (a new program or blade type); any state", nullptr, nullptr, "1"},
 
   // ---- controller: dual fuzzy PID (firmware/control) ----
   {0x2100, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(-10), q(10), "control.kp0", "u/N",
@@ -336,6 +358,16 @@ inline constexpr ParamDef kParamRows[] = {
    "ringing watch fires above this count: the stiffness estimate rises by ring_raise, the gains cool; 0: off", BF_INT(p.cell.stiffness.ring_limit, std::uint8_t)},
   {0x215E, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(1), q(4), "control.stiffness_ring_raise", "1",
    "ringing watch: factor on the stiffness estimate per firing", BF_Q16(p.cell.stiffness.ring_raise)},
+  {0x2160, 0, 0, PType::Bool, Access::Rw, Source::Config, false, 0, 1, "control.pass_learning", "",
+   "learned feedforward along repeated passes (iterative learning from the previous passes' corrections, from the reference ramp's end); forgotten on a fault in FORCE, a new F_ref, cmd.forget_path or a change of these rows", BF_INT(p.cell.pass_learning.enabled, bool)},
+  {0x2161, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0), q(1), "control.pass_learning_gain", "1",
+   "share of a pass's remaining correction added to what is learnt", BF_Q16(p.cell.pass_learning.gain)},
+  {0x2162, 0, 0, PType::U8, Access::Rw, Source::Config, false, 0, 63, "control.pass_learning_lead_cycles", "cycles",
+   "the feedforward leads the learnt correction by this many cycles (transport delay + robot and sensing lags)", BF_INT(p.cell.pass_learning.lead_cycles, std::uint8_t)},
+  {0x2163, 0, 0, PType::U8, Access::Rw, Source::Config, false, 1, 64, "control.pass_learning_bin_cycles", "cycles",
+   "cycles per learnt point (1024 points: at 4 cycles of 4 ms, 16.4 s from first contact)", BF_INT(p.cell.pass_learning.bin_cycles, std::uint8_t)},
+  {0x2164, 0, 0, PType::Q16, Access::Rw, Source::Config, false, q(0.001), q(5), "control.pass_learning_limit_mm", "mm",
+   "bound of the learnt feedforward position", BF_Q16(p.cell.pass_learning.limit_mm)},
 
   // ---- cell (firmware/app) ----
   {0x2200, 0, 0, PType::Q16, Access::Rw, Source::Config, true, q(0), q(1000), "cell.f_ref_n", "N",
@@ -516,6 +548,8 @@ inline constexpr ParamDef kParamRows[] = {
    "robot program commands (RSI BfCmd) carried out since boot", nullptr, nullptr, "0"},
   {0x300A, 0, 0, PType::U32, Access::Ro, Source::Device, false, 0, 0xFFFFFFFF, "telemetry.robot_commands_refused", "",
    "robot program commands refused (rsi.commands_enabled off, state, F_ref; fault 210) or malformed (fault 209) since boot", nullptr, nullptr, "0"},
+  {0x300B, 0, 0, PType::U16, Access::Ro, Source::Device, false, 0, 65535, "telemetry.passes_learnt", "",
+   "passes the learnt feedforward holds (control.pass_learning); 0: none, the next pass only learns", nullptr, nullptr, "0"},
 };
 // clang-format on
 

@@ -232,6 +232,7 @@ class CellRuntime {
     st.overruns = loop_.faults.count(Fault::LoopOverrun);
     st.robot_commands = n_.robot_commands;
     st.robot_commands_refused = n_.robot_commands_refused + n_.robot_commands_malformed;
+    st.passes_learnt = loop_.learn.passes;
     st.faults = &loop_.faults;
     return st;
   }
@@ -293,6 +294,8 @@ class CellRuntime {
       const sensing::ati::AtiDriverConfig ati_before = driver_config();
       const rsi::LinkConfig link_before = link_config();
       const bool f_ref_changed = set_.cell.f_ref_n != cand.cell.f_ref_n;
+      // Another reference or another learning setup is another program: what was learnt goes.
+      if (f_ref_changed || !(set_.cell.pass_learning == cand.cell.pass_learning)) control::forget(loop_.learn);
       set_ = cand;
       if (f_ref_changed || loop_.sm.state == app::CellState::Idle || loop_.sm.state == app::CellState::Fault)
         loop_.f_ref_target_n = cfg().f_ref_n;

@@ -207,3 +207,63 @@ TEST(CellPlant, TwelveMillisecondIpoCycleAlsoSettles) {
   CHECK(b.max < 0.2 && b.min > -0.2);
   CHECK(r.st.faults.latched() == Fault::None);
 }
+
+// Repeated passes over the same blade (control.pass_learning): a 0.1 mm, 8 Hz deviation along the
+// pass, the same every pass from first contact on. The learned feedforward cuts the error of the
+// later passes; cmd.forget_path (a new blade) brings back the first pass's error; a fault in FORCE
+// forgets too. Off, the passes are alike.
+TEST(CellPlant, LearnedFeedforwardCutsTheErrorOfARepeatedPass) {
+  for (const bool on : {false, true}) {
+    Rig r;
+    r.cfg.pass_learning.enabled = on;
+    double t_contact = 1e9;
+    r.surface = [&](double t) {
+      constexpr double kPi = 3.14159265358979323846;
+      return t < t_contact ? 1.0 : 1.0 + 0.1 * std::sin(2 * kPi * 8.0 * (t - t_contact));
+    };
+    r.start();
+    r.cycle({CommandKind::Enable, q16::one()});
+    const auto pass = [&] {
+      r.cycle({CommandKind::Approach, {}});
+      r.run_until([&] { return r.last.state == CellState::Force; }, 2000);
+      CHECK(r.last.state == CellState::Force);
+      t_contact = r.t;
+      for (int i = 0; i < 375; ++i) r.cycle();  // the ramp and 0.8 s more
+      Band b;
+      for (int i = 0; i < 375; ++i) {
+        r.cycle();
+        b.add(r.plant.true_force() - 15.0);
+      }
+      r.cycle({CommandKind::Retract, {}});
+      r.run_until([&] { return r.last.state == CellState::Idle; }, 2000);
+      CHECK(r.last.state == CellState::Idle);
+      t_contact = 1e9;
+      return b.rms();
+    };
+    double rms[6];
+    for (int k = 0; k < 4; ++k) rms[k] = pass();
+    CHECK(r.cycle({CommandKind::ForgetPath, {}}).command_accepted);
+    LONGS_EQUAL(0, r.st.learn.passes);
+    rms[4] = pass();
+    rms[5] = pass();
+    std::printf("\n[cell_plant] learning %s, 8 Hz 0.1 mm deviation, RMS per pass: %.3f %.3f %.3f %.3f | forget | %.3f %.3f N\n",
+                on ? "on" : "off", rms[0], rms[1], rms[2], rms[3], rms[4], rms[5]);
+    if (!on) {
+      for (int k = 2; k < 6; ++k) DOUBLES_EQUAL(rms[1], rms[k], 0.05 * rms[1]);  // (the first starts from the gap)
+      LONGS_EQUAL(0, r.st.learn.passes);
+      continue;
+    }
+    CHECK(rms[0] > 0.5);                 // the feedback alone: an 8 Hz wave is beyond it
+    CHECK(rms[3] < 0.5 * rms[0]);        // three passes learnt
+    DOUBLES_EQUAL(rms[0], rms[4], 0.05 * rms[0]);  // forgotten: the first pass again
+    CHECK(rms[5] < 0.85 * rms[4]);
+    LONGS_EQUAL(2, r.st.learn.passes);
+    // A fault in FORCE discards it all.
+    r.cycle({CommandKind::Approach, {}});
+    r.run_until([&] { return r.last.state == CellState::Force; }, 2000);
+    r.st.faults.raise(Fault::SensorTimeout);
+    r.cycle();
+    CHECK(r.last.state == CellState::Fault);
+    LONGS_EQUAL(0, r.st.learn.passes);
+  }
+}

@@ -235,3 +235,24 @@ TEST(CellSimWrites, BadLinesAreRefusedByLineAndKey) {
   CHECK((std::vector<std::uint8_t>{0, 0, 20, 0}) == sc.actions[0].bytes);  // 20 N in Q15.16, little-endian
   STRCMP_CONTAINS("not a number", error_of("param_write = 2 cell.f_ref_n 20 mm\n").c_str());
 }
+
+// control.pass_learning written over CAN before the first pass, three passes over one blade
+// (the default pass: deviation, path error, noise): the first pass is the same as without it (it
+// only learns), the third has a smaller force error; cmd.forget_path in the middle of the second
+// pass leaves the third with nothing learnt (it only learns again).
+TEST(CellSimWrites, PassLearningWrittenOverCanCutsTheErrorOfTheThirdPass) {
+  const RunResult off = run_one(default_with("passes = 3\n"));
+  const RunResult on = run_one(default_with("passes = 3\nparam_write = 0 control.pass_learning 1\n"));
+  CHECK_EQUAL(3u, off.pass_rms.size());
+  CHECK_EQUAL(3u, on.pass_rms.size());
+  CHECK_TRUE(on.actions.at(0).accepted);
+  DOUBLES_EQUAL(off.pass_rms[0], on.pass_rms[0], 1e-12);
+  std::printf("\n[sim] default.scn, 3 passes, RMS err N per pass: learning off %.3f %.3f %.3f, on %.3f %.3f %.3f\n",
+              off.pass_rms[0], off.pass_rms[1], off.pass_rms[2], on.pass_rms[0], on.pass_rms[1], on.pass_rms[2]);
+  CHECK_TRUE(on.pass_rms[2] < 0.85 * off.pass_rms[2]);
+  // the passes last about as long as the last one: 1.5 of it is in the second pass's FORCE
+  const RunResult forgot = run_one(default_with("passes = 3\nparam_write = 0 control.pass_learning 1\ncommand = " +
+                                                std::to_string(1.5 * on.metrics.sim_s) + " forget_path\n"));
+  CHECK_TRUE(forgot.actions.at(1).accepted);
+  CHECK_TRUE(forgot.pass_rms[2] > 0.95 * off.pass_rms[2]);
+}

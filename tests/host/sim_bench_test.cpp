@@ -71,6 +71,7 @@ TEST(SimBench, EachFamilyChangesWhatItSaysAndNothingElse) {
       {"step_-50", [](Scenario& s) { s.stiffness_step_pct = -50; s.stiffness_step_at_mm = 30; }},
       {"wear", [](Scenario& s) { s.belt_age_s = 270; }},
       {"edge", [](Scenario& s) { s.edge_ramp_mm = 5; s.edge_min_fraction = 0.3; }},
+      {"passes_3", [](Scenario& s) { s.passes = 3; }},
   };
   CHECK_EQUAL(expect.size(), bench_families().size());
   int differ = 0;
@@ -81,7 +82,7 @@ TEST(SimBench, EachFamilyChangesWhatItSaysAndNothingElse) {
     CHECK_TEXT(got == want, f.name.c_str());
     if (!(got == base)) ++differ;
   }
-  CHECK_EQUAL(12, differ);  // the four that repeat the base's value (stiffness_15, ...) and default do not
+  CHECK_EQUAL(13, differ);  // the four that repeat the base's value (stiffness_15, ...) and default do not
   // The base is realistic.scn: its realism is on in every family.
   STRCMP_EQUAL("on", base.fluctuation_at_sensor.c_str());
   DOUBLES_EQUAL(1.5, base.contact_exponent, 0);
@@ -129,13 +130,15 @@ TEST(SimBench, CsvHasOneRowPerFamilyAndControllerAndThreadsDoNotMatter) {
     const auto second = line.find(',', line.find(',') + 1);
     CHECK_TRUE(rows.emplace(line.substr(0, second), line.substr(second)).second);  // no duplicate
   }
-  CHECK_EQUAL(3 * 5, n);
+  CHECK_EQUAL(3 * static_cast<int>(kBenchControllers.size()), n);
   for (const auto& c : kBenchControllers) {
     CHECK_TRUE(rows.count("feed_60," + c));
     // stiffness_15 is the base's stiffness: the same scenario, run once, the same figures
     STRCMP_EQUAL(rows.at("default," + c).c_str(), rows.at("stiffness_15," + c).c_str());
   }
   CHECK_TRUE(rows.at("default,default") != rows.at("feed_60,default"));
+  // One pass: the learned feedforward only learns, `learning` is `default`.
+  STRCMP_EQUAL(rows.at("default,default").c_str(), rows.at("default,learning").c_str());
 }
 
 TEST(SimBench, CliUsage) {

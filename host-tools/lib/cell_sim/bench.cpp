@@ -41,6 +41,11 @@ struct Contender {
 
 Contender contender(const Scenario& sc, const std::string& name, const PidTuning& all, const PidTuning& family) {
   if (name == "default") return {sc, {"dual", "default", true}};
+  if (name == "learning") {
+    Scenario on = sc;
+    on.pass_learning = "on";
+    return {on, {"dual", "learning", true}};
+  }
   if (name == "dual") return {sc, {"dual", "dual", false}};
   if (name == "fc1") return {sc, {"fc1", "fc1", false}};
   const PidTuning& t = name == "pid_tuned" ? all : family;

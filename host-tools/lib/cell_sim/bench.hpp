@@ -25,7 +25,9 @@ struct BenchPlan {
 };
 
 // The bench's controllers, in the table's order.
-inline const std::vector<std::string> kBenchControllers{"default", "dual", "fc1", "pid_tuned", "pid_tuned_family"};
+// `learning`: `default` with the learned feedforward along the pass on (control.pass_learning,
+// off in the product's defaults): the same as `default` on one pass, its effect on repeated ones.
+inline const std::vector<std::string> kBenchControllers{"default", "learning", "dual", "fc1", "pid_tuned", "pid_tuned_family"};
 
 struct BenchRow {
   std::string family, controller;

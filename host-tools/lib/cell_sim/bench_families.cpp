@@ -32,6 +32,9 @@ const std::vector<BenchFamily>& bench_families() {
       {"step_-50", "stiffness_step_pct = -50\nstiffness_step_at_mm = 30\n", "contact stiffness -50 % from mid-chord"},
       {"wear", "belt_age_s = 270\n", "a belt 3 wear time constants old (the plateau where it spends 70 % of its life)"},
       {"edge", "edge_ramp_mm = 5\nedge_min_fraction = 0.3\n", "a harsher cut-in: 30 % of the area at the edge, full 5 mm inside"},
+      // Blades are ground in several passes: the same blade (deviation, path error, edges) three
+      // times; the figures are the third pass's. The only family where `learning` can differ.
+      {"passes_3", "passes = 3\n", "the same blade ground three times (the third pass's figures)"},
   };
   return f;
 }

@@ -79,6 +79,7 @@ const char* command_word(const app::Command& cmd) {
     case app::CommandKind::Retract: return "retract";
     case app::CommandKind::Reset: return "reset";
     case app::CommandKind::Tare: return "tare";
+    case app::CommandKind::ForgetPath: return "forget_path";
     default: return nullptr;  // (no command object: the reference is the parameter 0x2200)
   }
 }
@@ -399,6 +400,7 @@ app::CellConfig cell_config_for(const Scenario& sc, const ControllerChoice& c) {
   // A fixed PID is tuned once, for the configured wheel: no stiffness schedule.
   if (c.key == "traditional" || c.key == "pid_a" || c.key == "pid_b" || c.key == "pid") cfg.stiffness.enabled = false;
   cfg.speed_gain.enabled = c.speed_gain;
+  cfg.pass_learning.enabled = sc.pass_learning == "on";
   const auto cycle_us = static_cast<std::uint32_t>(sc.cycle_ms * 1000);
   cfg.cycle_us = cfg.pid.tc_us = cfg.speed_gain.tc_us = cycle_us;
   cfg.f_ref_n = qd(sc.f_ref_n);
@@ -433,34 +435,48 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
     dut = std::move(d);
   }
   check_actions_runnable(sc, "the scenario");
-  PassProgram program(sc, profile, res);
+  // The passes over the same blade: each a program of its own (enabled once), the device and the
+  // world going on; the scenario's actions are timed from the first pass's start.
   std::size_t next_action = 0;
-  while (!program.done()) {
-    const app::Command cmd = program.command();
-    // The scenario's writes and commands due by now (a 1 us tolerance: t sums 4 ms steps) go out
-    // just before this cycle's robot packet; the program's own command of the cycle follows them.
-    while (next_action < sc.actions.size() && sc.actions[next_action].t_s <= program.t() + 1e-6) {
-      const ScenarioAction& a = sc.actions[next_action++];
-      ActionOutcome o = dut->send(a);
-      o.t_s = program.t();
-      o.origin = a.origin;
-      res.actions.push_back(std::move(o));
+  double t0 = 0;
+  for (int pass = 0; pass < sc.passes; ++pass) {
+    RunResult pr;
+    pr.controller = choice;
+    pr.actions = std::move(res.actions);
+    pr.pass_rms = std::move(res.pass_rms);
+    process->clear_removal();
+    PassProgram program(sc, profile, pr, pass == 0);
+    while (!program.done()) {
+      const app::Command cmd = program.command();
+      // The scenario's writes and commands due by now (a 1 us tolerance: t sums 4 ms steps) go out
+      // just before this cycle's robot packet; the program's own command of the cycle follows them.
+      while (next_action < sc.actions.size() && sc.actions[next_action].t_s <= t0 + program.t() + 1e-6) {
+        const ScenarioAction& a = sc.actions[next_action++];
+        ActionOutcome o = dut->send(a);
+        o.t_s = t0 + program.t();
+        o.origin = a.origin;
+        pr.actions.push_back(std::move(o));
+      }
+      const CycleOut c = dut->cycle(cmd, program.s_mm(), program.b_deg());
+      if (c.refused) {
+        pr.actions.push_back(*c.refused);
+        pr.actions.back().t_s = t0 + program.t();
+      }
+      CycleObservation o = observe(c.out);
+      o.f_true = c.f_true;
+      o.late = c.late;
+      o.step_us = c.step_us;
+      program.record(o, *process);
     }
-    const CycleOut c = dut->cycle(cmd, program.s_mm(), program.b_deg());
-    if (c.refused) {
-      res.actions.push_back(*c.refused);
-      res.actions.back().t_s = program.t();
-    }
-    CycleObservation o = observe(c.out);
-    o.f_true = c.f_true;
-    o.late = c.late;
-    o.step_us = c.step_us;
-    program.record(o, *process);
+    t0 += program.t();
+    program.finish(*process);
+    pr.pass_rms.push_back(pr.metrics.rms_error);
+    res = std::move(pr);
+    if (!res.metrics.completed || res.metrics.fault_count > 0) break;  // a failed pass ends the run
   }
   RunMetrics& m = res.metrics;
   m.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   m.cpu_s = thread_cpu_s() - cpu0;
-  program.finish(*process);
   return res;
 }
 

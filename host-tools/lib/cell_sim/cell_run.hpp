@@ -77,6 +77,7 @@ struct RunResult {
   std::vector<std::pair<double, double>> removal;  // (s_mm, depth_mm)
   RunMetrics metrics;
   std::vector<ActionOutcome> actions;  // every scenario action, and any refused program command
+  std::vector<double> pass_rms;        // RMS error of each pass (Scenario::passes; the last = metrics)
 };
 
 // Runs one controller; `config` replaces cell_config_for(sc, c) when given (tuning studies).

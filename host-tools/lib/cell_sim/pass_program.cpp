@@ -27,8 +27,8 @@ CycleObservation observe(const app::CellOutputs& out) {
   return c;
 }
 
-PassProgram::PassProgram(const Scenario& sc, const BladeProfile& profile, RunResult& res)
-    : sc_(sc), profile_(profile), res_(res) {
+PassProgram::PassProgram(const Scenario& sc, const BladeProfile& profile, RunResult& res, bool enable)
+    : sc_(sc), profile_(profile), res_(res), enable_(enable) {
   t_max_ = 8.0 + profile.length_mm() / sc.feed_speed_mm_s + sc.dwell_s;
   dt_ = sc.cycle_ms / 1000.0;
   RunMetrics& m = res_.metrics;
@@ -40,7 +40,7 @@ double PassProgram::b_deg() const { return sc_.presentation_b_deg + profile_.at(
 
 app::Command PassProgram::command() {
   app::Command cmd{};
-  if (phase_ == Phase::Start && t_ == 0.0) cmd = {app::CommandKind::Enable, fx::q16::one()};
+  if (enable_ && phase_ == Phase::Start && t_ == 0.0) cmd = {app::CommandKind::Enable, fx::q16::one()};
   if (phase_ == Phase::Start && t_ >= 0.05) {
     cmd = {app::CommandKind::Approach, {}};
     phase_ = Phase::Approaching;

@@ -33,7 +33,8 @@ CycleObservation observe(const app::CellOutputs& out);  // lockstep: everything
 
 class PassProgram {
  public:
-  PassProgram(const Scenario& sc, const BladeProfile& profile, RunResult& res);
+  // `enable`: the program enables the cell first (a later pass of the same run finds it enabled).
+  PassProgram(const Scenario& sc, const BladeProfile& profile, RunResult& res, bool enable = true);
   app::Command command();  // this cycle's command (None most cycles)
   double s_mm() const { return s_; }
   double b_deg() const;
@@ -58,6 +59,7 @@ class PassProgram {
   };
   std::vector<FeedSample> feed_force_;  // feed cycles in FORCE (the last second's figures)
   bool first_feed_ = true;
+  bool enable_ = true;
 };
 
 }  // namespace bf::cellsim

@@ -4,6 +4,7 @@
 // docs/cell-simulation.md gives each parameter's source or reasoning.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -78,6 +79,8 @@ class ProcessModel {
   // What scales the removal of the next samples beyond the scenario's K and belt speed: the belt's
   // wear and actual speed, the edge's narrowed patch (1 when the realism keys are off).
   void set_removal_scale(double scale) { removal_scale_ = scale; }
+  // A new pass: its removal is measured from zero (the depth removed before is not modelled).
+  void clear_removal() { std::fill(impulse_.begin(), impulse_.end(), 0.0); }
   // Removal depth (mm) along the path, sampled every `step_mm`, between s0 and s1.
   std::vector<std::pair<double, double>> removal_profile(double s0, double s1, double step_mm) const;
   // Depth the reference force removes at the scenario's belt and feed speed.

@@ -171,6 +171,7 @@ std::uint16_t command_index(app::CommandKind k) {
     case app::CommandKind::Retract: return 0x2012;
     case app::CommandKind::Reset: return 0x2013;
     case app::CommandKind::Tare: return 0x2014;
+    case app::CommandKind::ForgetPath: return 0x2015;
     default: return 0;
   }
 }
@@ -802,6 +803,7 @@ RunResult run_with(const Scenario& sc, const BladeProfile& profile, const Contro
 
 RunResult run_cell_realtime(const Scenario& sc, const BladeProfile& profile, const ControllerChoice& choice,
                             const RealtimeOptions& o, RealtimeFacts& facts) {
+  if (sc.passes != 1) throw RealtimeError("passes = " + std::to_string(sc.passes) + ": repeated passes run in lockstep only");
   if (is_udp_spec(o.can_interface)) return run_with<cantunnel_host::UdpCanPort>(sc, profile, choice, o, facts);
   if (if_nametoindex(o.can_interface.c_str()) == 0) throw RealtimeError("no CAN interface '" + o.can_interface + "'");
   return run_with<hal::SocketCanPort>(sc, profile, choice, o, facts);

@@ -201,6 +201,18 @@ std::string write_report(const Scenario& sc, const std::vector<RunResult>& runs,
                   m.fault_count ? (" (" + m.first_fault + ")").c_str() : "", m.completed ? "yes" : "NO");
     md << line;
   }
+  if (sc.passes > 1) {
+    md << "\n" << sc.passes << " passes over the same blade" << (sc.pass_learning == "on" ? " (learned feedforward on)" : "")
+       << "; the table is the last pass's. RMS err N per pass:\n\n";
+    for (const auto& r : runs) {
+      md << "- " << r.controller.label << ":";
+      for (const double v : r.pass_rms) {
+        std::snprintf(line, sizeof line, " %.3f", v);
+        md << line;
+      }
+      md << "\n";
+    }
+  }
   if (!sc.actions.empty()) md << actions_section(runs);
   md << "\nThe paper's experiment (15 N) beside ours:\n\n";
   md << "| | paper: dual fuzzy PID | paper: traditional PID | ours: dual fuzzy PID + speed gain | ours: traditional PID + speed gain |\n|---|---|---|---|---|\n";

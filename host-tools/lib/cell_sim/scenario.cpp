@@ -165,6 +165,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin, cons
   num("stiffness_step_pct", s.stiffness_step_pct, -90, 200);
   num("stiffness_step_at_mm", s.stiffness_step_at_mm, 0, 1000);
   word("servo", s.servo, {"off", "first", "second"});
+  fields["passes"] = {[&](const std::string& v) { s.passes = static_cast<int>(parse_number(v, 1, 50)); }};
+  word("pass_learning", s.pass_learning, {"off", "on"});
   num("servo_tau_ms", s.servo_tau_ms, 0.1, 200);
   num("servo_wn_hz", s.servo_wn_hz, 1, 60);  // stable on the 1.2 ms sub-steps of a 12 ms direct run
   num("servo_zeta", s.servo_zeta, 0.1, 2);

@@ -83,6 +83,12 @@ struct Scenario {
   // The fixed-gain PID of controller `pid` (the firmware's FixedGain mode, speed gain as the
   // scenario's): any PID to hold the product against. Defaults: the traditional PID's gains.
   double pid_kp = 0.2, pid_ki = 0.24, pid_kd = 0.1;
+  // Repeated passes over the same blade (issue 13 part 3 d): the same deviation, robot path error,
+  // edges and profile each pass; the noise, the residual, the joint and the belt's wear go on in
+  // time. A run's metrics, trace and removal are its last pass's (RunResult::pass_rms has each).
+  int passes = 1;
+  // The product's learned feedforward along the pass (control.pass_learning) on for every controller.
+  std::string pass_learning = "off";  // on | off
   std::uint64_t seed = 1;
   std::vector<std::string> controllers{"dual", "fc1", "traditional", "pid_a", "pid_b"};
   std::string speed_gain = "on";       // on | off | both

@@ -267,7 +267,8 @@ std::vector<std::uint8_t> parse_wire(const Entry& e, const std::string& text) {
 
 CommandWrite command_write(const std::string& word) {
   if (word == "enable" || word == "disable") return {&resolve("cmd.enable"), word == "enable" ? 1 : 0};
-  if (word == "approach" || word == "retract" || word == "reset" || word == "tare") return {&resolve("cmd." + word), 1};
+  if (word == "approach" || word == "retract" || word == "reset" || word == "tare" || word == "forget_path")
+    return {&resolve("cmd." + word), 1};
   throw std::invalid_argument("unknown command '" + word + "' (" + kCommandWords + ")");
 }
 

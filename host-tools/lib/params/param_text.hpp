@@ -67,6 +67,6 @@ struct CommandWrite {
   std::int64_t value = 0;
 };
 CommandWrite command_write(const std::string& word);
-inline constexpr const char* kCommandWords = "enable|disable|approach|retract|reset|tare";
+inline constexpr const char* kCommandWords = "enable|disable|approach|retract|reset|tare|forget_path";
 
 }  // namespace bf::params::host

@@ -13,6 +13,7 @@ bool SimCell::command(const app::Command& c) {
     case app::CommandKind::Retract: ev = app::CellEvent::Retract; break;
     case app::CommandKind::Reset: ev = app::CellEvent::Reset; break;
     case app::CommandKind::Tare: ev = app::CellEvent::Tare; break;
+    case app::CommandKind::ForgetPath: return true;  // nothing learnt on a parameter-only device
     default: return false;
   }
   return app::dispatch(sm, ev).accepted;
