@@ -161,12 +161,16 @@ CellOutputs step(const CellConfig& c, const CellModel& m, CellLoopState& s, cons
     s.f_ref_now_n = f_n;
     control::begin_pass(s.learn);
   }
-  // A retract is clear once it has sent retract_clear_distance_mm of motion while the force stayed
-  // below the clear force (any higher sample starts the distance again).
+  // A retract is clear once it has sent retract_clear_distance_mm of motion with the force below
+  // the clear force. A sample of contact (at or above the contact threshold, or none) starts the
+  // distance again; one between the two pauses it: out of contact the compensated force wanders by
+  // the identification residual (the paper's Fig. 2: 0.44 N), and a restart on every excursion
+  // above 1 N could run a retract into the POSCORR envelope.
   const bool low_force = fresh && f_n < c.retract_clear_force_n;
+  const bool touching = !fresh || !(f_n < c.contact_threshold_n);
   if (retracting(s.sm)) {
-    if (!low_force) s.backed_off_mm = q16::zero();
-    else if (!(s.backed_off_mm < c.retract_clear_distance_mm)) dispatch(s.sm, CellEvent::Clear);
+    if (touching) s.backed_off_mm = q16::zero();
+    else if (low_force && !(s.backed_off_mm < c.retract_clear_distance_mm)) dispatch(s.sm, CellEvent::Clear);
   }
   if (!retracting(s.sm)) s.backed_off_mm = q16::zero();
 

@@ -233,6 +233,49 @@ TEST(CellLoop, RetractCommandBacksOffUntilClearThenIdle) {
   CHECK(run().rkorr == Pose6{});
 }
 
+// Off the belt the compensated force wanders by the identification residual: a sample between
+// the clear force (1 N) and the contact threshold (2 N) pauses the clear distance, one of contact
+// starts it again.
+TEST(CellLoop, RetractClearDistancePausesBetweenClearAndContactAndRestartsOnContact) {
+  enter_force();
+  CellOutputs o = run({CommandKind::Retract, {}});
+  const auto cycles_to_clear = [&](int limit) {
+    int n = 0;
+    while (o.state == CellState::Retract && n < limit) {
+      o = run();
+      ++n;
+    }
+    return n;
+  };
+  in.force = pressing(0.5_q16);
+  int n = cycles_to_clear(30);  // (CHECK_EQUAL evaluates its arguments again on a failure)
+  CHECK_EQUAL(30, n);           // 30 of the 52 cycles' distance
+  in.force = pressing(1.5_q16);  // between: paused, not cleared, not restarted
+  n = cycles_to_clear(40);
+  CHECK_EQUAL(40, n);
+  CHECK(o.state == CellState::Retract);
+  in.force = pressing(0.5_q16);
+  n = cycles_to_clear(1000);
+  CHECK_EQUAL(22, n);  // the rest of the distance (21 cycles) + the one that clears
+  CHECK(o.state == CellState::Idle);
+  // A sample of contact restarts it (a fresh cell: two retracts would reach the POSCORR envelope).
+  init(cfg, st);
+  in.force = pressing(0_q16);
+  enter_force();
+  o = run({CommandKind::Retract, {}});
+  CHECK(o.state == CellState::Retract);
+  in.force = pressing(0.5_q16);
+  n = cycles_to_clear(30);
+  CHECK_EQUAL(30, n);
+  in.force = pressing(2.5_q16);
+  o = run();
+  CHECK(o.state == CellState::Retract);
+  in.force = pressing(0.5_q16);
+  n = cycles_to_clear(1000);
+  CHECK_EQUAL(52, n);  // all of it again
+  CHECK(o.state == CellState::Idle);
+}
+
 TEST(CellLoop, TareOnlyInIdle) {
   CHECK(run({CommandKind::Tare, {}}).tare_requested);
   enter_force();

@@ -369,6 +369,11 @@ TEST(ParamNode, CommandsGoToTheCell) {
   g_cell.accept = false;
   UNSIGNED_LONGS_EQUAL(0x08000022, write8(0x2014, 0, 1));  // tare refused by the state machine
   LONGS_EQUAL(static_cast<int>(app::CommandKind::Tare), static_cast<int>(g_cell.last.kind));
+  g_cell.accept = true;
+  UNSIGNED_LONGS_EQUAL(0, write8(0x2015, 0, 1));  // forget the learnt feedforward
+  LONGS_EQUAL(static_cast<int>(app::CommandKind::ForgetPath), static_cast<int>(g_cell.last.kind));
+  g_cell.st.passes_learnt = 3;  // what it forgets is reported
+  UNSIGNED_LONGS_EQUAL(3, read(0x300B, 0));
 }
 
 TEST(ParamNode, ResetWaitsForTheRobotToStop) {
