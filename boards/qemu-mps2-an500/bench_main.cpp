@@ -190,20 +190,10 @@ inline void opaque(T& v) {  // keeps input generation out of the measured span
 
 }  // namespace
 
-int main() {
-  paint_stack();
-  constexpr int kN = 400;
-  Step s;
-  std::int32_t sink = 0;
-
-  for (int k = 0; k < kN; ++k) {
-    bench_begin();
-    bench_end();
-  }
-  bench_group();
-
-  static CellBench cell;
-  cell.enter_force(tool_gravity());
+namespace {
+// Groups 1 and 11: sensing::compensate + the cell's whole app::step in FORCE, kN cycles along the
+// cell profile on a moving flange.
+void full_step_group(CellBench& cell, Step& s, int kN, std::int32_t& sink) {
   for (int k = 0; k < kN; ++k) {
     Wrench6 raw{};
     // raw = contact (belt frame -> sensor frame is the model's job; feed a plausible raw wrench)
@@ -226,6 +216,24 @@ int main() {
     sink ^= o.rkorr.z.raw();
   }
   bench_group();
+}
+}  // namespace
+
+int main() {
+  paint_stack();
+  constexpr int kN = 400;
+  Step s;
+  std::int32_t sink = 0;
+
+  for (int k = 0; k < kN; ++k) {
+    bench_begin();
+    bench_end();
+  }
+  bench_group();
+
+  static CellBench cell;
+  cell.enter_force(tool_gravity());
+  full_step_group(cell, s, kN, sink);
 
   for (int k = 0; k < kN; ++k) {
     Wrench6 raw{};
@@ -356,27 +364,7 @@ int main() {
   learning.st.learn.valid_lo = 0;
   learning.st.learn.valid_hi = control::kPassBins;
   for (std::uint16_t b = 0; b < control::kPassBins; ++b) learning.st.learn.table[b] = noise(6000);
-  for (int k = 0; k < kN; ++k) {
-    Wrench6 raw{};
-    raw[2] = cell_profile(k % 300) + noise(40000);
-    raw[0] = noise(20000);
-    raw[1] = noise(20000);
-    Pose6 flange = moving_flange(k);
-    q16 spring = learning.contact_force(cell_profile(k % 300));
-    opaque(raw);
-    opaque(flange);
-    opaque(spring);
-    bench_begin();
-    learning.in.force.belt = sensing::compensate(s.grav, raw, flange);
-    learning.in.force.belt[2] = spring;
-    learning.in.robot_pose = flange;
-    const app::CellOutputs o = learning.run();
-    bench_end();
-    learning.moved(o);
-    if (o.state != app::CellState::Force) ++learning.left_force;
-    sink ^= o.rkorr.z.raw();
-  }
-  bench_group();
+  full_step_group(learning, s, kN, sink);
 
   if (cell.left_force != 0 || learning.left_force != 0) {
     semihost::puts("bench: the cell left FORCE in ");

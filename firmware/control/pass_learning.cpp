@@ -76,7 +76,8 @@ q16 step(const PassLearningConfig& c, PassLearningState& s, bool reached, q16 fb
     // Learning: the feedback's corrections since the ramp's end, sampled once per bin, `lead` late.
     s.z += fb_mm;
     const std::uint32_t n = std::uint32_t{s.bin} * c.bin_cycles + s.phase;
-    if (s.sample_bin < kPassBins && n == std::uint32_t{s.sample_bin} * c.bin_cycles + c.lead_cycles) {
+    // (the clock stops at the last bin: a pass longer than the table learns no further)
+    if (s.bin < kPassBins - 1u && s.sample_bin < kPassBins && n == std::uint32_t{s.sample_bin} * c.bin_cycles + c.lead_cycles) {
       learn_from_sample(c, s, s.z);
       ++s.sample_bin;
     }

@@ -182,3 +182,23 @@ TEST(PassLearning, Validation) {
   c.limit_mm = 6_q16;
   CHECK_FALSE(valid(c));
 }
+
+TEST(PassLearning, APassLongerThanTheTableHoldsItsLastPoint) {
+  PassLearningConfig c{};
+  c.enabled = true;
+  c.bin_cycles = 1;
+  c.lead_cycles = 0;
+  c.gain = q16::one();
+  PassLearningState s{};
+  const int n = kPassBins + 500;
+  begin_pass(s);
+  for (int i = 0; i < n; ++i) (void)step(c, s, true, 0.001_q16, true);
+  end_pass(s, true);
+  CHECK(s.valid_hi <= kPassBins);
+  const q16 last = s.table[s.valid_hi - 1u];
+  begin_pass(s);
+  q16 sent{};
+  for (int i = 0; i < n; ++i) sent += step(c, s, true, q16{}, true);
+  // what was sent in all is the learnt path from its first to its last point, then held
+  LONGS_EQUAL((last - s.table[0]).raw(), sent.raw());
+}
