@@ -23,7 +23,7 @@ echo "== the same pass over 20 seeds: one run is one draw of the disturbances (d
 ./build/release/bin/beltforce sim sweep --scenario host-tools/scenarios/default.scn --seeds 20 \
   --controllers dual,traditional --out "$OUT/cell"
 echo
-echo "== the controller bench, short: 5 families of realistic.scn, PIDs tuned on training seeds 1-3, tested on 101-105 (docs/bench.md; the full bench: sim bench)"
+echo "== the controller bench, short: 6 families of realistic.scn (with passes_3: the learned feedforward on three passes), PIDs tuned on training seeds 1-3, tested on 101-105 (docs/bench.md; the full bench: sim bench)"
 ./build/release/bin/beltforce sim bench --short --out "$OUT/bench"
 echo
 echo "Results: $OUT/cell/summary.md, $OUT/cell/sweep.md, $OUT/cell-fref/summary.md, $OUT/bench/bench.md, plots $OUT/cell/*.png, $OUT/cell-fref/*.png, $OUT/bench/bench-rms.svg and $OUT/step.png"

@@ -29,7 +29,7 @@ const char* kUsage =
     "  --train-seeds N    training seeds 1..N for the tuning (default 10)\n"
     "  --jobs J           threads (default: the machine's hardware concurrency)\n"
     "  --out DIR          writes DIR/bench.csv, DIR/bench.md, DIR/bench-rms.svg (default out/bench)\n"
-    "  --short            default,stiffness_30,feed_60,cycle_12,edge on 5 test and 3 training seeds\n"
+    "  --short            default,stiffness_30,feed_60,cycle_12,edge,passes_3 on 5 test and 3 training seeds\n"
     "  --base FILE        the base scenario (default host-tools/scenarios/realistic.scn)\n"
     "Exit code 0 when the bench ran (failed runs are results: the table counts them), 2 on a usage error.\n";
 
@@ -70,7 +70,7 @@ int run_sim_bench(const bf::cli::Args& args) {
       else throw ScenarioError("unknown argument '" + a + "'");
     }
     // --short: the families that decided the full bench's ranking, few seeds (the README's job).
-    if (short_run && families.empty()) families = "default,stiffness_30,feed_60,cycle_12,edge";
+    if (short_run && families.empty()) families = "default,stiffness_30,feed_60,cycle_12,edge,passes_3";
     if (short_run && !seeds_set) seeds = 5;
     if (short_run && !train_set) train = 3;
     plan.families = families.empty() ? bench_families() : select_families(families);
