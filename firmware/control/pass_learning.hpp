@@ -46,7 +46,7 @@ inline constexpr std::uint16_t kPassBins = 1024;  // 16.4 s of pass at B = 4 and
 
 struct PassLearningConfig {
   bool enabled = false;                      // optional: an integrator opts in (docs/controller.md)
-  // Gain, bins and lead: the best of a grid (gain 0.2-0.4, B 2-8, lead 2-5) on 4 passes of the
+  // Gain, bins and lead: the best of a grid (gain 0.2-0.5, B 2-8, lead 2-5) on 4 passes of the
   // bench's realistic pass, training seeds 1-20 (docs/controller.md "Learned feedforward"). A
   // higher gain or finer bins learn the grinding fluctuation and the sensing residual too, which
   // do not repeat: at 0.5 and B = 2 the passes got worse.
