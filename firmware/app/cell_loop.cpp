@@ -95,6 +95,7 @@ CommandResult apply_command(const CellConfig& c, CellLoopState& s, const Command
         s.faults.raise(Fault::ReferenceOutOfRange);
         return r;
       }
+      if (cmd.value != s.f_ref_target_n) control::forget(s.learn);  // another reference: another program
       s.f_ref_target_n = cmd.value;  // FORCE ramps to it; the others take it on entering FORCE
       r.accepted = true;
       return r;

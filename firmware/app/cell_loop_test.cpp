@@ -276,6 +276,21 @@ TEST(CellLoop, RetractClearDistancePausesBetweenClearAndContactAndRestartsOnCont
   CHECK(o.state == CellState::Idle);
 }
 
+// The learned feedforward belongs to a program: another reference forgets it, the same one does not.
+TEST(CellLoop, ANewReferenceForgetsTheLearntPathTheSameOneDoesNot) {
+  st.learn.passes = 2;
+  st.learn.valid_lo = 0;
+  st.learn.valid_hi = 10;
+  CHECK(run({CommandKind::SetForceRef, cfg.f_ref_n}).command_accepted);
+  LONGS_EQUAL(2, st.learn.passes);
+  CHECK(run({CommandKind::SetForceRef, 20_q16}).command_accepted);
+  LONGS_EQUAL(0, st.learn.passes);
+  st.learn.passes = 2;
+  st.learn.valid_hi = 10;
+  CHECK(run({CommandKind::ForgetPath, {}}).command_accepted);
+  LONGS_EQUAL(0, st.learn.passes);
+}
+
 TEST(CellLoop, TareOnlyInIdle) {
   CHECK(run({CommandKind::Tare, {}}).tare_requested);
   enter_force();

@@ -289,7 +289,10 @@ class CellRuntime {
       take_live(set_.cell, cand.cell);  // the node refused every other row while correcting
       set_.canopen = cand.canopen;      // the node's own timers (live rows 0x1017, 0x1800/1801:05)
       bumpless_gains(before, cfg(), out_.pid, loop_);
-      if (before.f_ref_n != cfg().f_ref_n) loop_.f_ref_target_n = cfg().f_ref_n;
+      if (before.f_ref_n != cfg().f_ref_n) {
+        loop_.f_ref_target_n = cfg().f_ref_n;
+        control::forget(loop_.learn);  // another reference: another program (in FORCE the ramp says so too)
+      }
     } else {
       const sensing::ati::AtiDriverConfig ati_before = driver_config();
       const rsi::LinkConfig link_before = link_config();

@@ -113,6 +113,7 @@ struct Options {
   int max_print = 10;
   std::uint64_t progress = 0;  // print a line every N cycles (0: never)
   std::string spec = std::string(BF_SOURCE_DIR) + "/docs/fault-sequence.md";
+  bool pass_learning = false;  // the start set with control.pass_learning on
 };
 
 const char* fault_name(Fault f) {
@@ -157,7 +158,8 @@ class Soak {
     ec.seed = o.seed * 7919u + 1u;
     sensor_ = std::make_unique<emulators::AtiSensorEmulator>(ec, [this](double) { return wrench(); });
     load_spec();
-    const params::ParamSet p = soak_params();
+    params::ParamSet p = soak_params();
+    p.cell.pass_learning.enabled = o.pass_learning;
     std::array<std::uint8_t, params::kMaxRecord> rec{};
     const std::size_t n = params::encode_record(p, 1, std::span<std::uint8_t>(rec));
     (void)store_.save(std::span<const std::uint8_t>(rec.data(), n));
@@ -523,6 +525,13 @@ class Soak {
       robot_restart_at_ = cycle_ + uni(5, 60);  // the robot program starts RSI again
     }
     ++occupancy_[cell_ ? static_cast<int>(state()) : 5];
+    if (cell_) {  // the learned feedforward (--pass-learning): passes counted, and forgotten
+      const std::uint16_t held = cell_->loop_state().learn.passes;
+      if (held > learnt_held_) ++learnt_passes_;
+      if (held < learnt_held_) ++learnt_forgotten_;
+      learnt_most_ = std::max(learnt_most_, held);
+      learnt_held_ = held;
+    }
   }
 
   void substep(int s) {
@@ -1063,6 +1072,8 @@ class Soak {
       for (int s = 0; s < 6; ++s) std::printf(" %6" PRIu64, injected_in_[k][s]);
       std::printf("\n");
     }
+    std::printf("\n  learned feedforward: %s; passes learnt %" PRIu64 ", forgotten %" PRIu64 " times, most held at once %u\n",
+                o_.pass_learning ? "on at start" : "off", learnt_passes_, learnt_forgotten_, static_cast<unsigned>(learnt_most_));
     std::printf("\n  state occupancy (cycles)\n");
     for (int s = 0; s < 6; ++s)
       std::printf("    %-16s %10" PRIu64 "  %5.1f %%   latches from it: %" PRIu64 "\n", kStateNames[s], occupancy_[s],
@@ -1173,6 +1184,8 @@ class Soak {
   std::array<std::uint64_t, kKinds> injected_{};
   std::array<std::array<std::uint64_t, 6>, kKinds> injected_in_{};
   std::array<std::uint64_t, 6> occupancy_{};
+  std::uint16_t learnt_held_ = 0, learnt_most_ = 0;
+  std::uint64_t learnt_passes_ = 0, learnt_forgotten_ = 0;
   std::array<std::uint64_t, 5> latched_in_{};
   std::map<std::pair<Fault, Reaction>, std::uint64_t> reactions_;
   std::map<Fault, std::uint64_t> emcy_, fault_counts_;
@@ -1198,13 +1211,15 @@ bool parse_u64(const char* s, std::uint64_t& out) {
 void usage() {
   std::printf(
       "usage: soak [--cycles N] [--seed S] [--substeps K] [--require-coverage] [--max-print N] [--progress N] [--spec PATH]\n"
+      "            [--pass-learning]\n"
       "  --cycles N          4 ms RSI cycles to run (default 30000)\n"
       "  --seed S            the random seed (default 1); a run is a function of (seed, cycles, substeps)\n"
       "  --substeps K        main-loop passes per cycle, 4..40 (default 8: one every 0.5 ms)\n"
       "  --require-coverage  fail unless every fault kind was injected and every expected reaction seen\n"
       "  --max-print N       violations printed in full (default 10)\n"
       "  --progress N        a line every N cycles\n"
-      "  --spec PATH         docs/fault-sequence.md (its first table gives the expected reactions)\n");
+      "  --spec PATH         docs/fault-sequence.md (its first table gives the expected reactions)\n"
+      "  --pass-learning     start with control.pass_learning on (the learned feedforward, until a restore)\n");
 }
 
 }  // namespace
@@ -1222,6 +1237,7 @@ int main(int argc, char** argv) {
     else if (a == "--progress" && has && parse_u64(argv[i + 1], v)) o.progress = v, ++i;
     else if (a == "--spec" && has) o.spec = argv[++i];
     else if (a == "--require-coverage") o.require_coverage = true;
+    else if (a == "--pass-learning") o.pass_learning = true;
     else {
       usage();
       return a == "--help" || a == "-h" ? 0 : 2;
