@@ -55,6 +55,16 @@ struct Pass {
     return r;
   }
 };
+
+// A point every cycle, no lead, the whole correction learnt: the table is what the feedback did.
+PassLearningConfig every_cycle_whole_gain() {
+  PassLearningConfig c{};
+  c.enabled = true;
+  c.bin_cycles = 1;
+  c.lead_cycles = 0;
+  c.gain = q16::one();
+  return c;
+}
 }  // namespace
 
 TEST_GROUP(PassLearning){};
@@ -149,11 +159,7 @@ TEST(PassLearning, TheTableIsBounded) {
 }
 
 TEST(PassLearning, AHeldCycleIsCaughtUpAtTheNext) {
-  PassLearningConfig c{};
-  c.enabled = true;
-  c.bin_cycles = 1;
-  c.lead_cycles = 0;
-  c.gain = q16::one();
+  const PassLearningConfig c = every_cycle_whole_gain();
   PassLearningState s{};
   // Learn z = n * 0.01 mm: the smoothed ramp is the ramp.
   begin_pass(s);
@@ -184,11 +190,7 @@ TEST(PassLearning, Validation) {
 }
 
 TEST(PassLearning, APassLongerThanTheTableHoldsItsLastPoint) {
-  PassLearningConfig c{};
-  c.enabled = true;
-  c.bin_cycles = 1;
-  c.lead_cycles = 0;
-  c.gain = q16::one();
+  const PassLearningConfig c = every_cycle_whole_gain();
   PassLearningState s{};
   const int n = kPassBins + 500;
   begin_pass(s);
