@@ -54,21 +54,23 @@ void begin_pass(PassLearningState& s) {
 q16 step(const PassLearningConfig& c, PassLearningState& s, bool reached, q16 fb_mm, bool apply) {
   if (!c.enabled || !s.in_pass) return q16::zero();
   q16 ff_step{};
-  if (!s.reached && reached) {  // the ramp's end: feedforward and learning from here
+  const bool start = !s.reached && reached;
+  if (start) {  // the ramp's end: feedforward and learning from here
     s.reached = true;
     s.z = q16::zero();
     // The first sample: the first j with j * B + lead at or after this cycle.
     const std::int32_t from = std::int32_t{s.bin} * c.bin_cycles + s.phase - c.lead_cycles;
     s.sample_bin = static_cast<std::uint16_t>(from <= 0 ? 0 : (from + c.bin_cycles - 1) / c.bin_cycles);
-    s.ff_pos = feedforward_at(c, s, true);  // positions are sent relative to here: no jump
   } else if (s.reached && !reached) {
     forget(s);  // a new reference mid-pass: another program
     return q16::zero();
   }
 
   if (s.reached) {
-    // Feedforward: this cycle's position, sent as the step from the last one sent.
-    const q16 target = feedforward_at(c, s);
+    // Feedforward: this cycle's position, sent as the step from the last one sent (positions are
+    // relative to the ramp's end: no jump there; it takes this bin's slope mid-bin too).
+    const q16 target = feedforward_at(c, s, start);
+    if (start) s.ff_pos = target;
     if (apply) {
       ff_step = target - s.ff_pos;
       s.ff_pos = target;

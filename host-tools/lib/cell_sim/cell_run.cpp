@@ -440,12 +440,11 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
   std::size_t next_action = 0;
   double t0 = 0;
   for (int pass = 0; pass < sc.passes; ++pass) {
-    RunResult pr;
-    pr.controller = choice;
-    pr.actions = std::move(res.actions);
-    pr.pass_rms = std::move(res.pass_rms);
+    // What a pass measures starts afresh; the actions and the per-pass RMS run on.
+    res.metrics = RunMetrics{};
+    res.trace.clear();
     process->clear_removal();
-    PassProgram program(sc, profile, pr, pass == 0);
+    PassProgram program(sc, profile, res, pass == 0);
     while (!program.done()) {
       const app::Command cmd = program.command();
       // The scenario's writes and commands due by now (a 1 us tolerance: t sums 4 ms steps) go out
@@ -455,12 +454,12 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
         ActionOutcome o = dut->send(a);
         o.t_s = t0 + program.t();
         o.origin = a.origin;
-        pr.actions.push_back(std::move(o));
+        res.actions.push_back(std::move(o));
       }
       const CycleOut c = dut->cycle(cmd, program.s_mm(), program.b_deg());
       if (c.refused) {
-        pr.actions.push_back(*c.refused);
-        pr.actions.back().t_s = t0 + program.t();
+        res.actions.push_back(*c.refused);
+        res.actions.back().t_s = t0 + program.t();
       }
       CycleObservation o = observe(c.out);
       o.f_true = c.f_true;
@@ -470,8 +469,7 @@ RunResult run_cell(const Scenario& sc, const BladeProfile& profile, const Contro
     }
     t0 += program.t();
     program.finish(*process);
-    pr.pass_rms.push_back(pr.metrics.rms_error);
-    res = std::move(pr);
+    res.pass_rms.push_back(res.metrics.rms_error);
     if (!res.metrics.completed || res.metrics.fault_count > 0) break;  // a failed pass ends the run
   }
   RunMetrics& m = res.metrics;
